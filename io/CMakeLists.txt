@@ -9,6 +9,7 @@ add_library(durer_io STATIC
   json_mesh_shapes.cpp
   mesh_file.cpp
   nff_reader.cpp
+  oiio_texture.cpp
   obj_reader.cpp
   ply_reader.cpp
   polygon_mesh.cpp

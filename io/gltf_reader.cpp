@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <set>
 
@@ -11,6 +12,7 @@
 #include <tiny_gltf.h>
 
 #include "io/default_view.h"
+#include "io/oiio_texture.h"
 #include "io/scene_error.h"
 
 namespace fs = std::filesystem;
@@ -38,7 +40,8 @@ const std::set<std::string>& readable_extensions() {
 // Extensions that change nothing durer would draw differently, or that it maps in full.
 const std::set<std::string>& mapped_extensions() {
   static const std::set<std::string> kMapped = {"KHR_lights_punctual", "KHR_materials_transmission",
-                                                "KHR_materials_ior", "KHR_mesh_quantization", "KHR_xmp",
+                                                "KHR_materials_ior", "KHR_materials_volume", "KHR_materials_dispersion",
+                                                "KHR_mesh_quantization", "KHR_xmp",
                                                 "KHR_xmp_json_ld"};
   return kMapped;
 }
@@ -59,12 +62,6 @@ void check_extensions(const tinygltf::Model& model, const std::string& path) {
     else
       warn_once("extension " + e + " is not supported; ignored");
   }
-}
-
-// Image data is not needed (textures are not mapped yet): skip decoding it, which also
-// keeps a missing or unreadable image from failing the load.
-bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
-  return true;
 }
 
 class AccessorReader {
@@ -228,41 +225,171 @@ const tinygltf::Value* extension(const tinygltf::ExtensionMap& extensions, const
   return it == extensions.end() ? nullptr : &it->second;
 }
 
-Material read_material(const tinygltf::Material& g) {
-  Material m;
-  m.name = g.name;
-  const auto& pbr = g.pbrMetallicRoughness;
-  Rgb base(1.0f);
-  if (pbr.baseColorFactor.size() >= 3) base = {float(pbr.baseColorFactor[0]), float(pbr.baseColorFactor[1]),
-                                               float(pbr.baseColorFactor[2])};
-  const float metallic = std::clamp(float(pbr.metallicFactor), 0.0f, 1.0f);
-  const float roughness = std::clamp(float(pbr.roughnessFactor), 0.0f, 1.0f);
-  m.color = base;
-  m.kd = 1.0f - metallic;
-  m.ks = metallic;
-  m.specular_color = metallic > 0 ? base : Rgb(1.0f);
-  // Walter et al. 2007 (§5.2): a Beckmann/GGX width alpha matches a Phong exponent of
-  // 2 / alpha^2 - 2; glTF's alpha is roughness^2. Capped where the lobe is a mirror anyway.
-  const float alpha = std::max(roughness * roughness, 1e-3f);
-  m.shininess = std::min(2.0f / (alpha * alpha) - 2.0f, 10000.0f);
-  float transmission = 0;
-  if (const tinygltf::Value* t = extension(g.extensions, "KHR_materials_transmission"))
-    transmission = std::clamp(float(number(*t, "transmissionFactor", 0.0)), 0.0f, 1.0f);
-  if (transmission > 0) {
-    // Transmission applies to the dielectric (non-metal) part only (KHR_materials_transmission).
-    m.transmittance = transmission * (1.0f - metallic);
-    m.kd *= 1.0f - transmission;
-    m.ior = 1.5f;
-  }
-  if (const tinygltf::Value* e = extension(g.extensions, "KHR_materials_ior")) {
-    const float ior = float(number(*e, "ior", 1.5));
-    if (ior >= 1.0f && m.transmittance > 0) m.ior = ior;
-  }
-  if (pbr.baseColorTexture.index >= 0) warn_once("baseColor textures are not mapped yet (the factor is used)");
-  if (g.emissiveFactor.size() >= 3 && (g.emissiveFactor[0] > 0 || g.emissiveFactor[1] > 0 || g.emissiveFactor[2] > 0))
-    warn_once("emissive materials do not emit light yet");
-  return m;
+// The encoded bytes of each image, by image index, as tinygltf hands them over: durer
+// decodes them itself through OpenImageIO (only the textures a material uses).
+struct EncodedImages {
+  std::map<int, std::vector<unsigned char>> bytes;
+};
+
+bool keep_encoded_image(tinygltf::Image*, const int index, std::string*, std::string*, int, int,
+                        const unsigned char* data, int size, void* user) {
+  auto* images = static_cast<EncodedImages*>(user);
+  if (data && size > 0) images->bytes[index].assign(data, data + size);
+  return true;
 }
+
+TextureSampling::Wrap sampler_wrap(int mode) {
+  if (mode == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE) return TextureSampling::Wrap::Clamp;
+  if (mode == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT) return TextureSampling::Wrap::Mirror;
+  return TextureSampling::Wrap::Repeat;
+}
+
+// Reads glTF materials, and the textures they use, into durer's.
+class MaterialReader {
+ public:
+  MaterialReader(const tinygltf::Model& model, const EncodedImages& images, const std::string& path)
+      : model_(model), images_(images), path_(path) {}
+
+  Material read(const tinygltf::Material& g) {
+    Material m;
+    m.name = g.name;
+    m.from_pbr = true;
+    const auto& pbr = g.pbrMetallicRoughness;
+    MetallicRoughness& p = m.pbr;
+    float alpha = 1.0f;
+    if (pbr.baseColorFactor.size() >= 3)
+      p.base_color = {float(pbr.baseColorFactor[0]), float(pbr.baseColorFactor[1]), float(pbr.baseColorFactor[2])};
+    if (pbr.baseColorFactor.size() >= 4) alpha = float(pbr.baseColorFactor[3]);
+    p.metallic = std::clamp(float(pbr.metallicFactor), 0.0f, 1.0f);
+    p.roughness = std::clamp(float(pbr.roughnessFactor), 0.0f, 1.0f);
+    if (const tinygltf::Value* t = extension(g.extensions, "KHR_materials_transmission")) {
+      p.transmission = std::clamp(float(number(*t, "transmissionFactor", 0.0)), 0.0f, 1.0f);
+      m.transmission_texture = texture_info(*t, "transmissionTexture", false, m.name);
+    }
+    m.color_texture = texture(pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
+                              pbr.baseColorTexture.extensions, true, m.name);
+    m.metallic_roughness_texture = texture(pbr.metallicRoughnessTexture.index, pbr.metallicRoughnessTexture.texCoord,
+                                           pbr.metallicRoughnessTexture.extensions, false, m.name);
+    if (g.normalTexture.index >= 0) warn_once("normal maps are not applied");
+    if (g.occlusionTexture.index >= 0) warn_once("occlusion maps are not applied (durer traces its shadows)");
+    pbr_to_phong(p, m);
+
+    m.ior = 1.5f;  // glTF's default index for the dielectric base
+    if (const tinygltf::Value* e = extension(g.extensions, "KHR_materials_ior")) {
+      const float ior = float(number(*e, "ior", 1.5));
+      if (ior >= 1.0f) m.ior = ior;
+    }
+    // Transmission without KHR_materials_volume is a thin wall: refraction at an infinitely
+    // thin surface, the ray going on undeviated (KHR_materials_transmission).
+    m.thin_walled = true;
+    if (const tinygltf::Value* v = extension(g.extensions, "KHR_materials_volume")) {
+      const float thickness = float(number(*v, "thicknessFactor", 0.0));
+      m.thin_walled = !(thickness > 0);
+      // Beer–Lambert from the extension's attenuation colour c at distance d: σ = −ln(c) / d.
+      const float distance = float(number(*v, "attenuationDistance", INFINITY));
+      Rgb c(1.0f);
+      if (v->Has("attenuationColor") && v->Get("attenuationColor").IsArray() &&
+          v->Get("attenuationColor").ArrayLen() >= 3)
+        for (int i = 0; i < 3; ++i) c[i] = float(v->Get("attenuationColor").Get(i).GetNumberAsDouble());
+      if (std::isfinite(distance) && distance > 0)
+        for (int i = 0; i < 3; ++i) m.absorption[i] = -std::log(std::clamp(c[i], 1e-6f, 1.0f)) / distance;
+      if (!m.thin_walled && v->Has("thicknessTexture"))
+        warn_once("KHR_materials_volume thickness textures are ignored (durer traces the real thickness)");
+    }
+    if (const tinygltf::Value* e = extension(g.extensions, "KHR_materials_dispersion")) {
+      // The extension's dispersion is 20 / V_d (its README).
+      const float dispersion = float(number(*e, "dispersion", 0.0));
+      if (dispersion > 0) {
+        m.dispersion.kind = Dispersion::Kind::Abbe;
+        m.dispersion.abbe = 20.0f / dispersion;
+      }
+    }
+    if (!m.is_dielectric()) {
+      m.thin_walled = false;
+      m.absorption = Rgb(0.0f);
+      m.dispersion = Dispersion{};
+    }
+
+    if (g.emissiveFactor.size() >= 3) {
+      float strength = 1.0f;
+      if (const tinygltf::Value* e = extension(g.extensions, "KHR_materials_emissive_strength"))
+        strength = float(number(*e, "emissiveStrength", 1.0));
+      m.emission = Rgb(float(g.emissiveFactor[0]), float(g.emissiveFactor[1]), float(g.emissiveFactor[2])) * strength;
+      m.two_sided_emission = g.doubleSided;
+      if (m.emission != Rgb(0.0f))
+        m.emission_texture = texture(g.emissiveTexture.index, g.emissiveTexture.texCoord,
+                                     g.emissiveTexture.extensions, true, m.name);
+    }
+
+    if (g.alphaMode == "MASK") {
+      m.alpha_mode = AlphaMode::Mask;
+      m.alpha_cutoff = float(g.alphaCutoff);
+    } else if (g.alphaMode == "BLEND") {
+      m.alpha_mode = AlphaMode::Blend;
+    }
+    m.alpha = alpha;
+    return m;
+  }
+
+ private:
+  std::shared_ptr<const Texture> texture_info(const tinygltf::Value& object, const char* key, bool srgb,
+                                              const std::string& material) {
+    if (!object.Has(key)) return nullptr;
+    const tinygltf::Value& info = object.Get(key);
+    const int index = int(number(info, "index", -1));
+    const int tex_coord = int(number(info, "texCoord", 0));
+    return texture(index, tex_coord, {}, srgb, material);
+  }
+
+  std::shared_ptr<const Texture> texture(int index, int tex_coord, const tinygltf::ExtensionMap& extensions,
+                                         bool srgb, const std::string& material) {
+    if (index < 0) return nullptr;
+    if (size_t(index) >= model_.textures.size())
+      throw SceneError(path_, 0, "material '" + material + "' uses texture " + std::to_string(index) +
+                                     ", which does not exist");
+    if (tex_coord != 0) warn_once("only TEXCOORD_0 is read; textures on other sets use it instead");
+    if (extensions.count("KHR_texture_transform")) warn_once("KHR_texture_transform is not applied");
+    const tinygltf::Texture& t = model_.textures[size_t(index)];
+    if (t.source < 0 || size_t(t.source) >= model_.images.size()) {
+      warn_once("a texture without a supported image source is ignored");
+      return nullptr;
+    }
+    TextureSampling sampling;
+    if (t.sampler >= 0 && size_t(t.sampler) < model_.samplers.size()) {
+      const tinygltf::Sampler& sampler = model_.samplers[size_t(t.sampler)];
+      sampling.wrap_s = sampler_wrap(sampler.wrapS);
+      sampling.wrap_t = sampler_wrap(sampler.wrapT);
+      sampling.nearest = sampler.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
+    }
+    const std::string key = path_ + "#" + std::to_string(t.source) + "/" + std::to_string(int(sampling.wrap_s)) +
+                            std::to_string(int(sampling.wrap_t)) + (sampling.nearest ? "n" : "l");
+    const auto cached = cache_.find(key + (srgb ? "s" : "d"));
+    if (cached != cache_.end()) return cached->second;
+    const tinygltf::Image& image = model_.images[size_t(t.source)];
+    const std::string label = image.uri.empty() ? "image " + std::to_string(t.source) : image.uri;
+    const auto bytes = images_.bytes.find(t.source);
+    if (bytes == images_.bytes.end() || bytes->second.empty())
+      throw SceneError(path_, 0, "texture image " + label + " has no data");
+    std::string hint = "image.png";
+    if (image.mimeType == "image/jpeg") hint = "image.jpg";
+    else if (!image.uri.empty() && image.uri.find("data:") != 0) hint = fs::path(image.uri).filename().string();
+    else if (image.uri.find("data:image/jpeg") == 0) hint = "image.jpg";
+    std::shared_ptr<const Texture> result;
+    try {
+      result = texture_from_encoded_image(path_ + "#" + std::to_string(t.source), hint, bytes->second.data(),
+                                          bytes->second.size(), srgb, sampling);
+    } catch (const std::exception& e) {
+      throw SceneError(path_, 0, "texture image " + label + ": " + e.what());
+    }
+    cache_.emplace(key + (srgb ? "s" : "d"), result);
+    return result;
+  }
+
+  const tinygltf::Model& model_;
+  const EncodedImages& images_;
+  const std::string& path_;
+  std::map<std::string, std::shared_ptr<const Texture>> cache_;
+};
 
 Affine3 node_transform(const tinygltf::Node& node) {
   if (node.matrix.size() == 16) {
@@ -492,7 +619,8 @@ void add_light(const tinygltf::Light& gl, const Affine3& world, const Bounds3& b
 Scene read_gltf_file(const std::string& path) {
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(skip_image, nullptr);
+  EncodedImages images;
+  loader.SetImageLoader(keep_encoded_image, &images);
   std::string error, warning;
   std::string ext = fs::path(path).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
@@ -510,7 +638,8 @@ Scene read_gltf_file(const std::string& path) {
   Scene scene;
   scene.source = path;
   scene.background = Rgb(0.5f);  // the sample viewer's neutral grey, not black: glass shows against it
-  for (const tinygltf::Material& m : model.materials) scene.materials.push_back(read_material(m));
+  MaterialReader materials(model, images, path);
+  for (const tinygltf::Material& m : model.materials) scene.materials.push_back(materials.read(m));
   const uint32_t default_material = uint32_t(scene.materials.size());
   {
     Material plain;  // glTF's default material: white, rough, not metallic

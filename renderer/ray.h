@@ -40,6 +40,7 @@ struct Hit {
   Vec3 geometric_normal;   // unit, the primitive's own orientation (outward for spheres)
   Vec3 shading_normal;     // unit, interpolated where the primitive has vertex normals
   float offset_scale = 0;  // bound on |error| of `point`, for spawning rays without acne
+  float tex_s = 0, tex_t = 0;  // texture coordinates (meshes with UVs; 0 elsewhere)
   PrimitiveRef primitive;
   uint32_t material = 0;
 };

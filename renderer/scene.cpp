@@ -117,6 +117,13 @@ void triangle_surface(const TriangleMesh& mesh, uint32_t triangle, float u, floa
   ng = len > 0 ? ng / len : Vec3(0, 0, 1);
   hit.offset_scale = kRelativeOffset * magnitude;
   hit.material = mesh.material_of(triangle);
+  if (!mesh.uvs.empty()) {
+    const float* uv0 = &mesh.uvs[2 * size_t(idx[0])];
+    const float* uv1 = &mesh.uvs[2 * size_t(idx[1])];
+    const float* uv2 = &mesh.uvs[2 * size_t(idx[2])];
+    hit.tex_s = uv0[0] * b0 + uv1[0] * u + uv2[0] * v;
+    hit.tex_t = uv0[1] * b0 + uv1[1] * u + uv2[1] * v;
+  }
   if (!mesh.normals.empty()) {
     Vec3 ns = mesh.normals[idx[0]] * b0 + mesh.normals[idx[1]] * u + mesh.normals[idx[2]] * v;
     if (instance) ns = world_to_object->transposed_vector(ns);

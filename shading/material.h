@@ -3,12 +3,26 @@
 // T (transmitted fraction) and ior.
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include "renderer/vector.h"
 #include "shading/dispersion.h"
+#include "shading/texture.h"
 
 namespace durer {
+
+// glTF's metallic-roughness parameters, kept on a material that came from them so that
+// textures can re-derive the Phong parameters at each hit (pbr_to_phong).
+struct MetallicRoughness {
+  Rgb base_color{1, 1, 1};
+  float metallic = 0.0f;
+  float roughness = 1.0f;
+  float transmission = 0.0f;  // KHR_materials_transmission's factor
+};
+
+// How a surface's coverage (its alpha) is used (glTF alphaMode).
+enum class AlphaMode { Opaque, Mask, Blend };
 
 struct Material {
   std::string name;
@@ -32,10 +46,48 @@ struct Material {
   // length inside (Beer–Lambert, e^(−σ s) over the distance s travelled inside).
   Dispersion dispersion;
   Rgb absorption{0, 0, 0};
+  // Dielectrics: tint of the light refracted through the surface at each crossing (glTF
+  // tints transmission by the base colour), and thin walls (glTF transmission without
+  // KHR_materials_volume): the refracted ray goes on undeviated and no medium is entered.
+  Rgb transmission_color{1, 1, 1};
+  bool thin_walled = false;
+  // Rough transmission: > 0 spreads the refracted ray over a cos^n lobe around the
+  // refracted direction, sampled like glossy reflection. 0: smooth glass.
+  float transmission_glossy_exponent = 0.0f;
+
+  // Coverage: Mask cuts holes where alpha < alpha_cutoff; Blend lets 1 − alpha of the rays
+  // through (stochastically, so the estimate stays unbiased). Rays pass holes unbent.
+  AlphaMode alpha_mode = AlphaMode::Opaque;
+  float alpha = 1.0f;
+  float alpha_cutoff = 0.5f;
+
+  // Textures, looked up at the hit's texture coordinates (null where absent). With
+  // `pbr`, they modulate its base colour (RGB and alpha), roughness (G) and metallic (B) and
+  // transmission (R), and the Phong parameters are re-derived per hit.
+  std::shared_ptr<const Texture> color_texture;
+  std::shared_ptr<const Texture> metallic_roughness_texture;
+  std::shared_ptr<const Texture> transmission_texture;
+  std::shared_ptr<const Texture> emission_texture;  // multiplies `emission`
+  bool from_pbr = false;
+  MetallicRoughness pbr;
 
   bool is_dielectric() const { return transmittance > 0.0f; }
   bool is_dispersive() const { return is_dielectric() && dispersion.dispersive(); }
   bool absorbs() const { return absorption != Rgb(0.0f); }
+  bool textured() const {
+    return color_texture || metallic_roughness_texture || transmission_texture || emission_texture;
+  }
+  bool has_holes() const { return alpha_mode != AlphaMode::Opaque; }
+
+  // The material at texture coordinates (s, t): textures applied, without name or textures.
+  Material at(float s, float t) const;
+  // The fraction of rays this surface stops at (s, t): 1 when opaque.
+  float coverage(float s, float t) const;
 };
+
+// The documented mapping of glTF's metallic-roughness model onto durer's Phong/Whitted one
+// (README "glTF materials"); it sets colour, kd, ks, specular colour, shininess, the glossy
+// exponents and the transmission weight and tint of `m` from `p`.
+void pbr_to_phong(const MetallicRoughness& p, Material& m);
 
 }  // namespace durer

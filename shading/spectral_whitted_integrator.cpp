@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "renderer/ray_offset.h"
 #include "shading/optics.h"
@@ -84,15 +85,16 @@ Rgb SpectralWhittedIntegrator::radiance_from_first_hit(const Ray& camera_ray, co
 
 SampledSpectrum SpectralWhittedIntegrator::trace(const Ray& ray, int depth, const SampledSpectrum& weight,
                                                  const Lanes& lanes, const MediumStack& media,
-                                                 SampleContext& context) const {
+                                                 SampleContext& context, int holes) const {
   Hit hit;
   const bool found = intersector_.intersect(ray, hit);
-  return shade(ray, found ? &hit : nullptr, depth, weight, lanes, media, context);
+  return shade(ray, found ? &hit : nullptr, depth, weight, lanes, media, context, holes);
 }
 
 SampledSpectrum SpectralWhittedIntegrator::shade(const Ray& ray, const Hit* found, int depth,
                                                  const SampledSpectrum& weight_in, const Lanes& lanes,
-                                                 const MediumStack& media, SampleContext& context) const {
+                                                 const MediumStack& media, SampleContext& context,
+                                                 int holes) const {
   // Beer–Lambert per wavelength, σ(λ) from the RGB σ by the reflectance upsampling.
   SampledSpectrum attenuation(1.0f);
   if (!media.empty()) {
@@ -110,7 +112,14 @@ SampledSpectrum SpectralWhittedIntegrator::shade(const Ray& ray, const Hit* foun
   if (!found) return lanes.illuminant(scene_.background) * attenuation;
 
   const Hit& hit = *found;
-  const Material& m = scene_.materials[hit.material];
+  const Material& stored = scene_.materials[hit.material];
+  if (holes < kMaxHolePasses && WhittedIntegrator::passes_through(stored, hit, context)) {
+    const Ray onward = spawn_ray(hit, ray.direction, ray.time, options_.ray_offset);
+    return attenuation * trace(onward, depth, weight, lanes, media, context, holes + 1);
+  }
+  std::optional<Material> textured;
+  if (stored.textured()) textured.emplace(stored.at(hit.tex_s, hit.tex_t));
+  const Material& m = textured ? *textured : stored;
   const Vec3 d = normalize(ray.direction);
   const Vec3 to_viewer = -d;
   const bool entering = dot(d, hit.geometric_normal) < 0;
@@ -133,18 +142,27 @@ SampledSpectrum SpectralWhittedIntegrator::shade(const Ray& ray, const Hit* foun
       const Material* outside = entering ? (media.empty() ? nullptr : &scene_.materials[media.innermost()])
                                          : (beyond.empty() ? nullptr : &scene_.materials[beyond.innermost()]);
       const bool lane_dependent = m.is_dispersive() || (outside && outside->is_dispersive());
-      splits = lane_dependent && !lanes.hero_only;
+      splits = lane_dependent && !lanes.hero_only && !m.thin_walled;
       for (int i = 0; i < kSpectrumLanes; ++i) {
         if (i > 0 && !lane_dependent) {
           fresnel[i] = fresnel[0];
           continue;
         }
         const float l = lanes.wavelengths.lambda[size_t(i)];
-        const float n_out = outside ? ior(*outside, l) : 1.0f, n_in = ior(m, l);
-        const float eta_i = entering ? n_out : n_in, eta_t = entering ? n_in : n_out;
+        const Material* other = m.thin_walled ? (media.empty() ? nullptr : &scene_.materials[media.innermost()])
+                                              : outside;
+        const float n_out = other ? ior(*other, l) : 1.0f, n_in = ior(m, l);
+        // A thin wall is entered and left at once: the ray goes on undeviated.
+        const float eta_i = entering || m.thin_walled ? n_out : n_in;
+        const float eta_t = entering || m.thin_walled ? n_in : n_out;
         fresnel[i] = fresnel_dielectric(cos_i, eta_i, eta_t);
         if (i == 0) {
-          can_refract = fresnel[0] < 1.0f && refract(d, n, eta_i / eta_t, transmitted);
+          if (m.thin_walled) {
+            can_refract = fresnel[0] < 1.0f;
+            transmitted = d;
+          } else {
+            can_refract = fresnel[0] < 1.0f && refract(d, n, eta_i / eta_t, transmitted);
+          }
           if (!can_refract) fresnel[0] = 1.0f;
           hero_fresnel = fresnel[0];
         }
@@ -185,13 +203,15 @@ SampledSpectrum SpectralWhittedIntegrator::shade(const Ray& ray, const Hit* foun
       } else {
         for (int i = 0; i < kSpectrumLanes; ++i) transmit_weight[i] = m.transmittance * (1.0f - fresnel[i]);
       }
+      if (m.transmission_color != Rgb(1.0f)) transmit_weight = transmit_weight * lanes.reflectance(m.transmission_color);
       const SampledSpectrum branch_t = weight * transmit_weight;
       if (branch_t.max_value() > options_.min_contribution) {
         Lanes child_lanes = lanes;
         child_lanes.hero_only = lanes.hero_only || splits;
         const Ray refracted = spawn_ray(hit, normalize(transmitted), ray.time, options_.ray_offset);
         ++context.counters.secondary;
-        const MediumStack inside = entering ? media.entered(hit.material) : media.left(hit.material);
+        const MediumStack inside =
+            m.thin_walled ? media : (entering ? media.entered(hit.material) : media.left(hit.material));
         result += transmit_weight * trace(refracted, depth + 1, branch_t, child_lanes, inside, context);
       }
     }

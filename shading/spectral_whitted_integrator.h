@@ -29,9 +29,9 @@ class SpectralWhittedIntegrator final : public Integrator {
  private:
   struct Lanes;  // the wavelengths, their RGB→spectrum bands, and whether only the hero is left
   SampledSpectrum trace(const Ray& ray, int depth, const SampledSpectrum& weight, const Lanes& lanes,
-                        const MediumStack& media, SampleContext& context) const;
+                        const MediumStack& media, SampleContext& context, int holes = 0) const;
   SampledSpectrum shade(const Ray& ray, const Hit* hit, int depth, const SampledSpectrum& weight, const Lanes& lanes,
-                        const MediumStack& media, SampleContext& context) const;
+                        const MediumStack& media, SampleContext& context, int holes = 0) const;
   float ior(const Material& m, float lambda_nm) const;
 
   const Scene& scene_;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "renderer/ray_offset.h"
 #include "shading/optics.h"
@@ -10,7 +11,29 @@
 namespace durer {
 
 WhittedIntegrator::WhittedIntegrator(const Scene& scene, const Intersector& intersector, const WhittedOptions& options)
-    : scene_(scene), intersector_(intersector), options_(options) {}
+    : scene_(scene), intersector_(intersector), options_(options) {
+  for (const Material& m : scene.materials) has_holes_ |= m.has_holes();
+}
+
+bool WhittedIntegrator::passes_through(const Material& m, const Hit& hit, SampleContext& context) {
+  if (!m.has_holes()) return false;
+  const float c = m.coverage(hit.tex_s, hit.tex_t);
+  if (c >= 1.0f) return false;
+  return c <= 0.0f || context.rng.next_float() >= c;
+}
+
+bool WhittedIntegrator::shadow_blocked(Ray shadow, SampleContext& context) const {
+  if (!has_holes_) return intersector_.occluded(shadow);
+  const Vec3 target = shadow.origin + shadow.direction * shadow.t_max;
+  for (int pass = 0; pass <= kMaxHolePasses; ++pass) {
+    Hit blocker;
+    if (!intersector_.intersect(shadow, blocker)) return false;
+    if (!passes_through(scene_.materials[blocker.material], blocker, context)) return true;
+    // On through the hole, towards the same end point.
+    shadow = spawn_ray_to(blocker, target, shadow.time, options_.ray_offset);
+  }
+  return true;
+}
 
 Rgb WhittedIntegrator::radiance(const Ray& camera_ray, SampleContext& context) const {
   return trace(camera_ray, 0, Rgb(1.0f), MediumStack{}, context, nullptr);
@@ -44,7 +67,7 @@ Rgb WhittedIntegrator::direct_lighting(const Hit& hit, const Material& m, const 
     if (dot(to_light, viewer_side) <= 0 || dot(to_light, n) <= 0) continue;
     const Ray shadow = spawn_ray_to(hit, light.position, time, options_.ray_offset);
     ++context.counters.shadow;
-    const bool blocked = intersector_.occluded(shadow);
+    const bool blocked = shadow_blocked(shadow, context);
     Rgb contribution(0.0f);
     if (!blocked) {
       const float distance2 = length_squared(to_light);
@@ -86,7 +109,7 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
     auto visible = [&](int i) {
       ++context.counters.shadow;
       const Ray shadow = spawn_ray_to(hit, samples[i].point, time, options_.ray_offset);
-      const bool blocked = intersector_.occluded(shadow);
+      const bool blocked = shadow_blocked(shadow, context);
       if (node) {
         RayTreeNode* child = node->add_child(RayKind::Shadow);
         child->origin = shadow.origin;
@@ -138,14 +161,15 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
 }
 
 Rgb WhittedIntegrator::trace(const Ray& ray, int depth, const Rgb& weight, const MediumStack& media,
-                             SampleContext& context, RayTreeNode* node) const {
+                             SampleContext& context, RayTreeNode* node, int holes) const {
   Hit hit;
   const bool found = intersector_.intersect(ray, hit);
-  return shade(ray, found ? &hit : nullptr, depth, weight, media, context, node);
+  return shade(ray, found ? &hit : nullptr, depth, weight, media, context, node, holes);
 }
 
 Rgb WhittedIntegrator::shade(const Ray& ray, const Hit* found, int depth, const Rgb& weight_in,
-                             const MediumStack& media, SampleContext& context, RayTreeNode* node) const {
+                             const MediumStack& media, SampleContext& context, RayTreeNode* node,
+                             int holes) const {
   // Beer–Lambert: inside an absorbing dielectric the radiance arriving along this segment is
   // attenuated by e^(−σ s), s the geometric length travelled (infinite on a miss).
   Rgb attenuation(1.0f);
@@ -171,7 +195,15 @@ Rgb WhittedIntegrator::shade(const Ray& ray, const Hit* found, int depth, const 
     return scene_.background * attenuation;
   }
   const Hit& hit = *found;
-  const Material& m = scene_.materials[hit.material];
+  const Material& stored = scene_.materials[hit.material];
+  if (holes < kMaxHolePasses && passes_through(stored, hit, context)) {
+    // A hole: the ray goes on unbent, and the absorption of the segment so far still applies.
+    const Ray onward = spawn_ray(hit, ray.direction, ray.time, options_.ray_offset);
+    return attenuation * trace(onward, depth, weight, media, context, node, holes + 1);
+  }
+  std::optional<Material> textured;
+  if (stored.textured()) textured.emplace(stored.at(hit.tex_s, hit.tex_t));
+  const Material& m = textured ? *textured : stored;
   const Vec3 d = normalize(ray.direction);
   const Vec3 to_viewer = -d;
   // The ray arrives on the front (the side the geometric normal points to) when entering.
@@ -202,13 +234,20 @@ Rgb WhittedIntegrator::shade(const Ray& ray, const Hit* found, int depth, const 
     bool can_refract = false;
     if (m.is_dielectric()) {
       // The medium on the other side is the one the ray is in (entering) or returns to
-      // (leaving): air unless this glass is nested inside another.
+      // (leaving): air unless this glass is nested inside another. A thin wall has the
+      // same medium on both sides and lets the ray through undeviated.
       const MediumStack beyond = media.left(hit.material);
-      const float outside = entering ? (media.empty() ? 1.0f : scene_.materials[media.innermost()].ior)
-                                     : (beyond.empty() ? 1.0f : scene_.materials[beyond.innermost()].ior);
-      const float eta_i = entering ? outside : m.ior, eta_t = entering ? m.ior : outside;
-      fresnel = fresnel_dielectric(cos_i, eta_i, eta_t);
-      can_refract = fresnel < 1.0f && refract(d, n, eta_i / eta_t, transmitted);
+      const float here = media.empty() ? 1.0f : scene_.materials[media.innermost()].ior;
+      if (m.thin_walled) {
+        fresnel = fresnel_dielectric(cos_i, here, m.ior);
+        can_refract = fresnel < 1.0f;
+        transmitted = d;
+      } else {
+        const float outside = entering ? here : (beyond.empty() ? 1.0f : scene_.materials[beyond.innermost()].ior);
+        const float eta_i = entering ? outside : m.ior, eta_t = entering ? m.ior : outside;
+        fresnel = fresnel_dielectric(cos_i, eta_i, eta_t);
+        can_refract = fresnel < 1.0f && refract(d, n, eta_i / eta_t, transmitted);
+      }
       if (!can_refract) fresnel = 1.0f;
     }
     const Vec3 mirror = reflect(d, n);
@@ -245,14 +284,37 @@ Rgb WhittedIntegrator::shade(const Ray& ray, const Hit* found, int depth, const 
       result += reflect_weight * trace(reflected, depth + 1, branch_r, media, context, child);
     }
     if (can_refract) {
-      const float transmit_weight = m.transmittance * (1.0f - fresnel);
+      const Rgb transmit_weight = m.transmission_color * (m.transmittance * (1.0f - fresnel));
       const Rgb branch_t = weight * transmit_weight;
       if (max_component(branch_t) > options_.min_contribution) {
-        const Ray refracted = spawn_ray(hit, normalize(transmitted), ray.time, options_.ray_offset);
-        ++context.counters.secondary;
-        RayTreeNode* child = node ? node->add_child(RayKind::Refraction) : nullptr;
-        const MediumStack inside = entering ? media.entered(hit.material) : media.left(hit.material);
-        result += transmit_weight * trace(refracted, depth + 1, branch_t, inside, context, child);
+        const MediumStack inside =
+            m.thin_walled ? media : (entering ? media.entered(hit.material) : media.left(hit.material));
+        const Vec3 ideal = normalize(transmitted);
+        if (m.transmission_glossy_exponent > 0) {
+          // Rough transmission: the refracted ray spread over a cos^n lobe around the ideal
+          // refracted direction, as glossy reflection spreads the mirror ray; directions that
+          // would not cross the surface carry nothing.
+          const int count = depth == 0 ? std::max(1, m.glossy_samples) : 1;
+          const Frame lobe = Frame::from_normal(ideal);
+          const Vec3 beyond_side = entering ? -hit.geometric_normal : hit.geometric_normal;
+          Rgb sum(0.0f);
+          for (int i = 0; i < count; ++i) {
+            float u1, u2;
+            pattern_sample(SamplePattern::Stratified, i, count, context.rng, u1, u2);
+            const Vec3 w = lobe.to_world(sample_cosine_power(u1, u2, m.transmission_glossy_exponent));
+            if (dot(w, beyond_side) <= 0) continue;
+            ++context.counters.secondary;
+            RayTreeNode* child = node ? node->add_child(RayKind::Refraction) : nullptr;
+            sum += trace(spawn_ray(hit, w, ray.time, options_.ray_offset), depth + 1, branch_t / float(count), inside,
+                         context, child);
+          }
+          result += transmit_weight * sum / float(count);
+        } else {
+          const Ray refracted = spawn_ray(hit, ideal, ray.time, options_.ray_offset);
+          ++context.counters.secondary;
+          RayTreeNode* child = node ? node->add_child(RayKind::Refraction) : nullptr;
+          result += transmit_weight * trace(refracted, depth + 1, branch_t, inside, context, child);
+        }
       }
     }
   }

@@ -46,14 +46,20 @@ class WhittedIntegrator final : public Integrator {
   // viewer by the Phong model (what SpectralWhittedIntegrator shares with this one).
   Rgb surface_lighting(const Hit& hit, const Material& m, const Vec3& n, const Vec3& to_viewer, float time,
                        SampleContext& context) const;
+  // Whether a shadow ray is stopped before its end. Surfaces with holes (alpha masks) let
+  // it through where they are open; a scene without them pays one occluded() call.
+  bool shadow_blocked(Ray shadow, SampleContext& context) const;
+  // Whether a ray that hit a surface with holes goes on through it (alpha mask or blend).
+  static bool passes_through(const Material& m, const Hit& hit, SampleContext& context);
 
  private:
   // intersect_closest, then shade_surface (or the background on a miss).
   // `media`: the dielectrics the ray travels inside (Beer–Lambert absorption, nested indices).
+  // `holes`: how many open surfaces this ray has already passed (bounded by kMaxHolePasses).
   Rgb trace(const Ray& ray, int depth, const Rgb& weight, const MediumStack& media, SampleContext& context,
-            RayTreeNode* node) const;
+            RayTreeNode* node, int holes = 0) const;
   Rgb shade(const Ray& ray, const Hit* hit, int depth, const Rgb& weight, const MediumStack& media,
-            SampleContext& context, RayTreeNode* node) const;
+            SampleContext& context, RayTreeNode* node, int holes = 0) const;
   Rgb direct_lighting(const Hit& hit, const Material& m, const Vec3& n, const Vec3& to_viewer, float time,
                       SampleContext& context, RayTreeNode* node) const;
   Rgb area_lighting(const Hit& hit, const Material& m, const Vec3& n, const Vec3& to_viewer, float time,
@@ -62,6 +68,11 @@ class WhittedIntegrator final : public Integrator {
   const Scene& scene_;
   const Intersector& intersector_;
   WhittedOptions options_;
+  bool has_holes_ = false;  // some material has an alpha mask or blend
 };
+
+// A ray passes at most this many open surfaces (alpha-masked leaves, say); beyond, the next
+// surface counts as solid, which bounds the recursion.
+inline constexpr int kMaxHolePasses = 256;
 
 }  // namespace durer

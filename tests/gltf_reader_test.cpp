@@ -13,7 +13,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/oiio_texture.h"
 #include "io/scene_error.h"
+#include "renderer/random.h"
 #include "io/scene_loader.h"
 #include "renderer/intersector.h"
 #include "renderer/sample_loop.h"
@@ -224,6 +226,133 @@ TEST(GltfReader, JsonSceneIncludesGltfAndSubdividesItsMeshesByTheSceneLevelKey) 
   const Scene scene = durer::load_scene(scene_path);
   ASSERT_EQ(scene.meshes.size(), 1u);
   EXPECT_EQ(scene.meshes[0].triangle_count(), 2u * 16u);
+}
+
+// A mesh of `positions` and `indices` (u32) with TEXCOORD_0 = `uvs` when given, one node
+// using material 0, and the materials `materials`.
+json mesh_document(const std::vector<Vec3>& positions, const std::vector<uint32_t>& indices,
+                   const std::vector<float>& uvs, const json& materials) {
+  std::string buffer;
+  for (const Vec3& p : positions) append(buffer, p.x), append(buffer, p.y), append(buffer, p.z);
+  const size_t index_offset = buffer.size();
+  for (uint32_t i : indices) append(buffer, i);
+  const size_t uv_offset = buffer.size();
+  for (float u : uvs) append(buffer, u);
+  json doc;
+  doc["asset"] = {{"version", "2.0"}};
+  doc["buffers"] = json::array({{{"byteLength", buffer.size()},
+                                 {"uri", "data:application/octet-stream;base64," + base64(buffer)}}});
+  doc["bufferViews"] = json::array({{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", index_offset}},
+                                     {{"buffer", 0}, {"byteOffset", index_offset}, {"byteLength", uv_offset - index_offset}}});
+  doc["accessors"] = json::array({{{"bufferView", 0}, {"componentType", 5126}, {"count", positions.size()}, {"type", "VEC3"}},
+                                   {{"bufferView", 1}, {"componentType", 5125}, {"count", indices.size()}, {"type", "SCALAR"}}});
+  json attributes = {{"POSITION", 0}};
+  if (!uvs.empty()) {
+    doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", uv_offset}, {"byteLength", buffer.size() - uv_offset}});
+    doc["accessors"].push_back({{"bufferView", 2}, {"componentType", 5126}, {"count", uvs.size() / 2}, {"type", "VEC2"}});
+    attributes["TEXCOORD_0"] = 2;
+  }
+  doc["meshes"] = json::array({{{"primitives", json::array({{{"attributes", attributes}, {"indices", 1}, {"material", 0}}})}}});
+  doc["materials"] = materials;
+  doc["nodes"] = json::array({{{"mesh", 0}}});
+  doc["scenes"] = json::array({{{"nodes", {0}}}});
+  doc["scene"] = 0;
+  return doc;
+}
+
+// The unit cube [-0.5, 0.5]^3, its faces wound counter-clockwise seen from outside.
+json cube_document(const json& materials) {
+  std::vector<Vec3> p;
+  for (int i = 0; i < 8; ++i) p.push_back(Vec3(i & 1 ? 0.5f : -0.5f, i & 2 ? 0.5f : -0.5f, i & 4 ? 0.5f : -0.5f));
+  const std::vector<uint32_t> faces = {0, 2, 3, 0, 3, 1,  4, 5, 7, 4, 7, 6,  0, 1, 5, 0, 5, 4,
+                                       2, 6, 7, 2, 7, 3,  0, 4, 6, 0, 6, 2,  1, 3, 7, 1, 7, 5};
+  return mesh_document(p, faces, {}, materials);
+}
+
+// Radiance along one ray through the scene's Whitted integrator.
+durer::Rgb radiance_along(const Scene& scene, Vec3 origin, Vec3 direction) {
+  const auto intersector = durer::make_embree_intersector(scene);
+  durer::WhittedOptions options = durer::WhittedOptions::from(scene.settings);
+  options.max_depth = 16;
+  const durer::WhittedIntegrator integrator(scene, *intersector, options);
+  durer::SampleContext context{durer::Pcg32::for_sample(7, 0, 0)};
+  durer::Ray ray;
+  ray.origin = origin;
+  ray.direction = direction;
+  return integrator.radiance(ray, context);
+}
+
+// KHR_materials_volume is Beer–Lambert: through a cube of side 1 with attenuationColor c at
+// attenuationDistance 1 and ior 1 (no Fresnel loss), the background arrives scaled by c^1,
+// and by c^2 when the distance is halved.
+TEST(GltfMaterials, VolumeAttenuationIsBeerLambertThroughTheCube) {
+  for (double distance : {1.0, 0.5}) {
+    const json material = {{"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 1}}, {"metallicFactor", 0}, {"roughnessFactor", 0}}},
+                           {"extensions",
+                            {{"KHR_materials_transmission", {{"transmissionFactor", 1}}},
+                             {"KHR_materials_ior", {{"ior", 1.0}}},
+                             {"KHR_materials_volume",
+                              {{"thicknessFactor", 1}, {"attenuationColor", {0.5, 0.25, 1.0}},
+                               {"attenuationDistance", distance}}}}}};
+    const Scene scene = durer::read_gltf_file(write_document(cube_document(json::array({material})), "volume"));
+    ASSERT_EQ(scene.materials.size(), 2u);
+    EXPECT_FALSE(scene.materials[0].thin_walled);
+    const durer::Rgb l = radiance_along(scene, Vec3(0.1f, 0.05f, 5), Vec3(0, 0, -1));
+    const double exponent = 1.0 / distance;
+    EXPECT_NEAR(l.x, 0.5 * std::pow(0.5, exponent), 1e-5) << distance;
+    EXPECT_NEAR(l.y, 0.5 * std::pow(0.25, exponent), 1e-5) << distance;
+    EXPECT_NEAR(l.z, 0.5, 1e-5) << distance;
+  }
+}
+
+// Transmission without a volume is a thin wall: at normal incidence on glass of ior 1.5
+// the ray goes on undeviated carrying (1 − F) · baseColor, F = ((1.5 − 1)/(1.5 + 1))^2 = 0.04,
+// and F of the background behind the camera comes back by reflection.
+TEST(GltfMaterials, TransmissionWithoutVolumeIsAThinWallTintedByTheBaseColour) {
+  const json material = {{"pbrMetallicRoughness", {{"baseColorFactor", {1.0, 0.5, 0.25, 1}}, {"metallicFactor", 0}, {"roughnessFactor", 0}}},
+                         {"extensions", {{"KHR_materials_transmission", {{"transmissionFactor", 1}}}}}};
+  const std::vector<Vec3> quad = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
+  const Scene scene = durer::read_gltf_file(
+      write_document(mesh_document(quad, {0, 1, 2, 0, 2, 3}, {}, json::array({material})), "thin"));
+  EXPECT_TRUE(scene.materials[0].thin_walled);
+  const durer::Rgb l = radiance_along(scene, Vec3(0.2f, 0.1f, 3), Vec3(0, 0, -1));
+  const float bg = 0.5f, f = 0.04f;
+  EXPECT_NEAR(l.x, f * bg + (1 - f) * 1.0f * bg, 1e-5);
+  EXPECT_NEAR(l.y, f * bg + (1 - f) * 0.5f * bg, 1e-5);
+  EXPECT_NEAR(l.z, f * bg + (1 - f) * 0.25f * bg, 1e-5);
+}
+
+// alphaMode MASK below the cutoff is a hole for camera and shadow rays alike: the opaque
+// quad behind it renders as if the masked quad were not there.
+TEST(GltfMaterials, AMaskedSurfaceLetsCameraAndShadowRaysThrough) {
+  const std::vector<Vec3> two_quads = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0},
+                                       {-3, -3, -1}, {3, -3, -1}, {3, 3, -1}, {-3, 3, -1}};
+  auto scene_with = [&](const char* mode, double alpha) {
+    const json masked = {{"alphaMode", mode}, {"alphaCutoff", 0.5},
+                         {"pbrMetallicRoughness", {{"baseColorFactor", {1, 0, 0, alpha}}, {"metallicFactor", 0}}}};
+    const json plain = {{"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.8, 0.8, 1}}, {"metallicFactor", 0}}}};
+    json doc = mesh_document(two_quads, {0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7}, {}, json::array({masked, plain}));
+    // The back quad in a primitive of its own with the plain material.
+    doc["accessors"].push_back({{"bufferView", 1}, {"byteOffset", 24}, {"componentType", 5125}, {"count", 6}, {"type", "SCALAR"}});
+    doc["accessors"][1]["count"] = 6;
+    doc["meshes"][0]["primitives"].push_back({{"attributes", {{"POSITION", 0}}}, {"indices", 2}, {"material", 1}});
+    doc["extensionsUsed"] = {"KHR_lights_punctual"};
+    doc["extensions"] = {{"KHR_lights_punctual", {{"lights", json::array({{{"type", "point"}, {"intensity", 4}}})}}}};
+    doc["nodes"].push_back({{"translation", {0, 0, 2}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+    doc["scenes"][0]["nodes"].push_back(1);
+    return durer::read_gltf_file(write_document(doc, std::string("mask_") + mode));
+  };
+  const Scene open = scene_with("MASK", 0.2), solid = scene_with("MASK", 0.9);
+  const Vec3 eye(0.3f, 0.2f, 4);
+  const durer::Rgb through = radiance_along(open, eye, Vec3(0, 0, -1));
+  const durer::Rgb red = radiance_along(solid, eye, Vec3(0, 0, -1));
+  EXPECT_GT(red.x, 0.1f);
+  EXPECT_NEAR(red.y, 0.0f, 1e-6);  // the red quad
+  // Through the hole: the grey quad at z = -1 lit by the light at z = 2, E = I cos / r^2.
+  const Vec3 p(0.3f, 0.2f, -1), light(0, 0, 2);
+  const float r2 = length_squared(light - p), cosine = 3.0f / std::sqrt(r2);
+  EXPECT_NEAR(through.y, 0.8f * 4.0f * cosine / r2, 1e-4);
+  EXPECT_NEAR(through.x, through.y, 1e-6);
 }
 
 // Every sample model in ../shared/gltf loads and renders at 64x64 with finite samples only.

@@ -1,0 +1,92 @@
+#include "shading/material.h"
+
+#include <algorithm>
+
+namespace durer {
+
+namespace {
+
+// Phong exponents at or above this are mirrors for every purpose (the lobe is narrower than
+// a pixel at any distance a scene is seen from), so they are traced as one mirror ray.
+constexpr float kMirrorExponent = 10000.0f;
+
+}  // namespace
+
+void pbr_to_phong(const MetallicRoughness& p, Material& m) {
+  const float metallic = std::clamp(p.metallic, 0.0f, 1.0f);
+  const float roughness = std::clamp(p.roughness, 0.0f, 1.0f);
+  const float transmission = std::clamp(p.transmission, 0.0f, 1.0f);
+  m.color = p.base_color;
+  // The dielectric base splits into diffuse and transmitted parts; the metal is a mirror or
+  // glossy lobe tinted by the base colour (glTF 2.0 spec, appendix B).
+  m.kd = (1.0f - metallic) * (1.0f - transmission);
+  m.ks = metallic;
+  m.specular_color = metallic > 0 ? p.base_color : Rgb(1.0f);
+  // Walter et al. 2007 (§5.2): a Beckmann/GGX width alpha matches a Phong exponent of
+  // 2 / alpha^2 - 2; glTF's alpha is roughness^2.
+  const float alpha = std::max(roughness * roughness, 1e-3f);
+  m.shininess = std::min(2.0f / (alpha * alpha) - 2.0f, kMirrorExponent);
+  const float lobe = m.shininess < kMirrorExponent ? m.shininess : 0.0f;
+  m.glossy_exponent = lobe;
+  m.transmittance = transmission * (1.0f - metallic);
+  if (m.transmittance > 0) {
+    m.transmission_color = p.base_color;
+    m.transmission_glossy_exponent = lobe;
+  }
+}
+
+Material Material::at(float s, float t) const {
+  // Field by field, leaving out the name and the textures: this runs at every textured hit,
+  // and copying strings and shared pointers there would cost more than the lookups.
+  Material r;
+  r.color = color;
+  r.kd = kd;
+  r.ks = ks;
+  r.shininess = shininess;
+  r.transmittance = transmittance;
+  r.ior = ior;
+  r.specular_color = specular_color;
+  r.glossy_exponent = glossy_exponent;
+  r.glossy_samples = glossy_samples;
+  r.emission = emission;
+  r.two_sided_emission = two_sided_emission;
+  r.dispersion.kind = dispersion.kind;
+  r.dispersion.abbe = dispersion.abbe;
+  std::copy(dispersion.b, dispersion.b + 3, r.dispersion.b);
+  std::copy(dispersion.c, dispersion.c + 3, r.dispersion.c);
+  r.absorption = absorption;
+  r.transmission_color = transmission_color;
+  r.thin_walled = thin_walled;
+  r.transmission_glossy_exponent = transmission_glossy_exponent;
+  r.alpha_mode = alpha_mode;
+  r.alpha = alpha;
+  r.alpha_cutoff = alpha_cutoff;
+  r.from_pbr = from_pbr;
+  r.pbr = pbr;
+  if (!textured()) return r;
+  if (emission_texture) r.emission = emission * emission_texture->lookup(s, t).rgb;
+  if (from_pbr) {
+    MetallicRoughness p = pbr;
+    if (color_texture) p.base_color = p.base_color * color_texture->lookup(s, t).rgb;
+    if (metallic_roughness_texture) {
+      const Rgb mr = metallic_roughness_texture->lookup(s, t).rgb;
+      p.roughness *= mr.y;
+      p.metallic *= mr.z;
+    }
+    if (transmission_texture) p.transmission *= transmission_texture->lookup(s, t).rgb.x;
+    pbr_to_phong(p, r);
+    r.pbr = p;
+  } else if (color_texture) {
+    r.color = color * color_texture->lookup(s, t).rgb;
+  }
+  return r;
+}
+
+float Material::coverage(float s, float t) const {
+  if (alpha_mode == AlphaMode::Opaque) return 1.0f;
+  const float a = alpha * (color_texture ? color_texture->lookup(s, t).alpha : 1.0f);
+  if (alpha_mode == AlphaMode::Mask) return a >= alpha_cutoff ? 1.0f : 0.0f;
+  return std::clamp(a, 0.0f, 1.0f);
+}
+
+}  // namespace durer
