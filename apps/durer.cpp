@@ -50,6 +50,7 @@ struct SettingOverrides {
   // Distribution ray tracing.
   std::optional<std::string> pixel_sampling, pixel_pattern, light_sampling, filter, spectral;
   bool adaptive_penumbra = false;
+  std::optional<int> light_samples;
   std::optional<double> contrast_threshold, variance_threshold;
   std::optional<int> contrast_max_depth, variance_min_samples;
   // Camera.
@@ -112,6 +113,10 @@ struct SettingOverrides {
                    "Trace at sampled wavelengths: auto (default: only scenes with dispersive glass), on or off "
                    "(RGB; dispersive glass then uses its index at 587.56 nm)")
         ->check(CLI::IsMember(std::vector<std::string>{"auto", "on", "off"}));
+    app.add_option("--light-samples", light_samples,
+                   "Shadow rays per area light (N) for every light, overriding each light's own samples "
+                   "(glTF emissive meshes: 16)")
+        ->check(CLI::Range(1, 1024));
     app.add_flag("--adaptive-penumbra", adaptive_penumbra,
                  "Trace 4 corner shadow rays per area light first and the rest only where they disagree "
                  "(penumbrae); the summary reports the rays saved");
@@ -163,6 +168,7 @@ struct SettingOverrides {
     if (filter) parse_reconstruction_filter(*filter, s.filter);
     if (spectral) parse_spectral_mode(*spectral, s.spectral);
     if (adaptive_penumbra) s.adaptive_penumbra = true;
+    if (light_samples) s.light_samples = *light_samples;
     if (contrast_threshold) s.contrast_threshold = float(*contrast_threshold);
     if (variance_threshold) s.variance_threshold = float(*variance_threshold);
     if (contrast_max_depth) s.contrast_max_depth = *contrast_max_depth;
@@ -257,6 +263,7 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
   meta.strings["durer:pixel_pattern"] = sample_pattern_name(s.pixel_pattern);
   meta.strings["durer:light_sampling"] = sample_pattern_name(s.light_pattern);
   meta.strings["durer:adaptive_penumbra"] = s.adaptive_penumbra ? "on" : "off";
+  if (s.light_samples > 0) meta.strings["durer:light_samples"] = std::to_string(s.light_samples);
   meta.strings["durer:filter"] = reconstruction_filter_name(s.filter);
   meta.strings["durer:spectral"] = renders_spectrally(scene, s) ? "on" : "off";
   for (const std::string& out : outputs) write_image(out, film, meta, {half_float, "", ""});

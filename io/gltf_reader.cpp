@@ -590,28 +590,66 @@ void set_camera(const tinygltf::Camera& gc, const Affine3& world, Scene& scene) 
   scene.camera.hither = float(std::max(0.0, p.znear));
 }
 
-void add_light(const tinygltf::Light& gl, const Affine3& world, const Bounds3& bounds, Scene& scene) {
+void add_light(const tinygltf::Light& gl, const Affine3& world, Scene& scene) {
   Rgb color(1.0f);
   if (gl.color.size() >= 3) color = {float(gl.color[0]), float(gl.color[1]), float(gl.color[2])};
   const float intensity = float(gl.intensity);
   PointLight light;
+  light.intensity = color * intensity;
   if (gl.type == "directional") {
-    // A point light far away, without fall-off, gives the same E = I cos(theta) over the
-    // scene up to the small spread of directions.
-    warn_once("directional lights are approximated by a distant point light");
-    const Vec3 direction = normalize(world.vector({0, 0, -1}));
-    const float radius = bounds.empty() ? 1.0f : std::max(length(bounds.diagonal()), 1e-6f);
-    light.position = (bounds.empty() ? Vec3(0.0f) : bounds.center()) - direction * (1000.0f * radius);
-    light.intensity = color * intensity;
-    light.falloff = false;
+    // Lux: E = I cos(theta), the same everywhere; the light travels down the node's -z.
+    light.directional = true;
+    light.direction = normalize(world.vector({0, 0, -1}));
   } else {
-    if (gl.type == "spot") warn_once("spot lights are rendered as point lights (no cone yet)");
-    // glTF gives candela (lm/sr); durer's physical point light is I / r^2 in the same units.
+    // Candela (lm/sr): E = I cos(theta) / r^2 from the node's origin.
     light.position = world.point({0, 0, 0});
-    light.intensity = color * intensity;
     light.falloff = true;
+    if (gl.type == "spot") {
+      light.spot_direction = normalize(world.vector({0, 0, -1}));
+      light.cos_inner = float(std::cos(gl.spot.innerConeAngle));
+      light.cos_outer = float(std::cos(gl.spot.outerConeAngle));
+    }
   }
   scene.point_lights.push_back(light);
+}
+
+// Emissive materials light the scene: the triangles of each emissive material, in world
+// space (instances included), become one area light sampled by area (KHR_materials_emissive
+// _strength scales the radiance). Emissive textures modulate what rays see, not the light.
+void add_emissive_lights(Scene& scene) {
+  std::map<uint32_t, std::shared_ptr<EmissiveTriangles>> by_material;
+  auto emissive = [&](uint32_t material) {
+    return material < scene.materials.size() && scene.materials[material].emission != Rgb(0.0f);
+  };
+  auto collect = [&](const TriangleMesh& mesh, const Affine3* to_world) {
+    for (uint32_t t = 0; t < mesh.triangle_count(); ++t) {
+      const uint32_t material = mesh.material_of(t);
+      if (!emissive(material)) continue;
+      auto& tris = by_material[material];
+      if (!tris) tris = std::make_shared<EmissiveTriangles>();
+      Vec3 p[3];
+      for (int k = 0; k < 3; ++k) {
+        p[k] = mesh.positions[mesh.indices[3 * size_t(t) + size_t(k)]];
+        if (to_world) p[k] = to_world->point(p[k]);
+      }
+      tris->add(p[0], p[1], p[2]);
+    }
+  };
+  for (size_t i = 0; i < scene.meshes.size(); ++i)
+    if (!scene.is_instanced(uint32_t(i))) collect(scene.meshes[i], nullptr);
+  for (const MeshInstance& instance : scene.instances) collect(scene.meshes[instance.mesh], &instance.object_to_world);
+  for (const auto& [material, tris] : by_material) {
+    if (tris->size() == 0) continue;
+    AreaLight light;
+    light.shape = AreaLight::Shape::Triangles;
+    light.triangles = tris;
+    light.radiance = scene.materials[material].emission;
+    light.two_sided = scene.materials[material].two_sided_emission;
+    light.samples = 16;
+    scene.area_lights.push_back(light);
+    spdlog::info("glTF: material '{}' emits: {} triangles ({:.4g} square units) sampled as one area light",
+                 scene.materials[material].name, tris->size(), tris->total_area);
+  }
 }
 
 }  // namespace
@@ -694,6 +732,7 @@ Scene read_gltf_file(const std::string& path) {
   }
   scene.finalize();
   const Bounds3 bounds = scene.bounds();
+  add_emissive_lights(scene);
 
   bool have_camera = false;
   for (const Placement& c : nodes.cameras) {
@@ -707,7 +746,7 @@ Scene read_gltf_file(const std::string& path) {
     break;
   }
   if (!have_camera) scene.camera = camera_framing(bounds, scene.settings.width, scene.settings.height);
-  for (const Placement& l : nodes.lights) add_light(model.lights[size_t(l.index)], l.world, bounds, scene);
+  for (const Placement& l : nodes.lights) add_light(model.lights[size_t(l.index)], l.world, scene);
   if (scene.point_lights.empty()) scene.point_lights = thumbnail_light_rig(bounds, scene.camera);
   return scene;
 }

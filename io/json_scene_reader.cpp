@@ -275,6 +275,8 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
     choice("filter", parse_reconstruction_filter, rs.filter, "box, gaussian");
     choice("spectral", parse_spectral_mode, rs.spectral, "auto, on, off");
     rs.adaptive_penumbra = r.boolean(s, "adaptive_penumbra", rs.adaptive_penumbra);
+    rs.light_samples = r.integer(s, "light_samples", rs.light_samples);
+    if (rs.light_samples < 0 || rs.light_samples > 1024) r.fail("light_samples", "must be in [0, 1024] (0: each light's own)");
     rs.contrast_threshold = r.real(s, "contrast_threshold", rs.contrast_threshold);
     rs.contrast_max_depth = r.integer(s, "contrast_max_depth", rs.contrast_max_depth);
     rs.variance_threshold = r.real(s, "variance_threshold", rs.variance_threshold);
@@ -321,11 +323,29 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
         scene.area_lights.push_back(a);
         continue;
       }
-      if (type != "point") r.fail("type", "unknown light type '" + type + "' (point, quad, disk, sphere)");
+      if (type != "point" && type != "spot" && type != "directional")
+        r.fail("type", "unknown light type '" + type + "' (point, spot, directional, quad, disk, sphere)");
       PointLight p;
-      p.position = r.vec3_required(l, "position");
       p.intensity = r.vec3(l, "intensity", Rgb(1.0f));
-      p.falloff = r.boolean(l, "falloff", false);
+      if (type == "directional") {
+        p.directional = true;
+        p.direction = r.vec3_required(l, "direction");
+        if (!(length(p.direction) > 0)) r.fail("direction", "must not be zero");
+        p.direction = normalize(p.direction);
+      } else {
+        p.position = r.vec3_required(l, "position");
+        p.falloff = r.boolean(l, "falloff", type == "spot");
+      }
+      if (type == "spot") {
+        p.spot_direction = r.vec3_required(l, "direction");
+        if (!(length(p.spot_direction) > 0)) r.fail("direction", "must not be zero");
+        p.spot_direction = normalize(p.spot_direction);
+        const double outer = r.real(l, "outer_angle", 45.0), inner = r.real(l, "inner_angle", 0.0);
+        if (!(outer > 0 && outer <= 90)) r.fail("outer_angle", "must be in (0, 90] degrees");
+        if (!(inner >= 0 && inner < outer)) r.fail("inner_angle", "must be in [0, outer_angle) degrees");
+        p.cos_inner = float(std::cos(inner * M_PI / 180.0));
+        p.cos_outer = float(std::cos(outer * M_PI / 180.0));
+      }
       scene.point_lights.push_back(p);
     }
   }

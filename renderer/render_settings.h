@@ -53,6 +53,7 @@ struct RenderSettings {
   // Area lights.
   SamplePattern light_pattern = SamplePattern::Stratified;
   bool adaptive_penumbra = false;
+  int light_samples = 0;  // > 0: shadow rays per area light for every light, overriding each one's own N
 
   SpectralMode spectral = SpectralMode::Auto;
 };

@@ -1,14 +1,34 @@
+#include <algorithm>
 #include <cmath>
 
 #include "shading/light.h"
 
 namespace durer {
 
+float PointLight::spot_factor(const Vec3& to_point) const {
+  if (!is_spot()) return 1.0f;
+  // KHR_lights_punctual's angular attenuation: a linear ramp in cos between the cones,
+  // squared, with the ramp's width kept above 0.001.
+  const float scale = 1.0f / std::max(0.001f, cos_inner - cos_outer);
+  const float ramp = std::clamp((dot(spot_direction, to_point) - cos_outer) * scale, 0.0f, 1.0f);
+  return ramp * ramp;
+}
+
+void EmissiveTriangles::add(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const float area = 0.5f * length(cross(b - a, c - a));
+  if (!(area > 0) || !std::isfinite(area)) return;
+  vertices.insert(vertices.end(), {a, b, c});
+  // Stored unnormalised while building; sample_area_light divides by the total.
+  total_area += area;
+  cdf.push_back(total_area);
+}
+
 float AreaLight::area() const {
   switch (shape) {
     case Shape::Quad: return length(cross(edge_u, edge_v));
     case Shape::Disk: return kPi * radius * radius;
     case Shape::Sphere: return 4.0f * kPi * radius * radius;
+    case Shape::Triangles: return triangles ? triangles->total_area : 0.0f;
   }
   return 0;
 }
@@ -43,6 +63,22 @@ bool sample_area_light(const AreaLight& light, const Vec3& p, float u1, float u2
       const Frame f = Frame::from_normal(light.normal);
       const Vec3 q = light.center + (f.s * x + f.t * y) * light.radius;
       return finish_area_sample(light, p, q, light.normal, light.area(), s);
+    }
+    case AreaLight::Shape::Triangles: {
+      if (!light.triangles || light.triangles->size() == 0) return false;
+      const EmissiveTriangles& tris = *light.triangles;
+      // Choose a triangle by area with u1, then reuse u1's position within the chosen
+      // triangle's interval, so that stratified u1 stays stratified on it.
+      const float target = u1 * tris.total_area;
+      const size_t i = std::min(size_t(std::upper_bound(tris.cdf.begin(), tris.cdf.end(), target) - tris.cdf.begin()),
+                                tris.size() - 1);
+      const float lo = i == 0 ? 0.0f : tris.cdf[i - 1], width = tris.cdf[i] - lo;
+      const float v1 = std::clamp(width > 0 ? (target - lo) / width : 0.5f, 0.0f, 0.99999994f);
+      const Vec3 a = tris.vertices[3 * i], b = tris.vertices[3 * i + 1], c = tris.vertices[3 * i + 2];
+      // Uniform on the triangle: b0 = 1 - sqrt(v1), b1 = v2 sqrt(v1).
+      const float root = std::sqrt(v1);
+      const Vec3 q = a * (1.0f - root) + b * (u2 * root) + c * (root * (1.0f - u2));
+      return finish_area_sample(light, p, q, normalize(cross(b - a, c - a)), tris.total_area, s);
     }
     case AreaLight::Shape::Sphere: {
       const Vec3 to_center = light.center - p;

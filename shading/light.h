@@ -1,6 +1,9 @@
 // Light sources: point lights (Whitted) and area lights (distribution ray tracing).
 #pragma once
 
+#include <memory>
+#include <vector>
+
 #include "renderer/sampling.h"
 #include "renderer/vector.h"
 
@@ -13,13 +16,39 @@ struct PointLight {
   Vec3 position;
   Rgb intensity{1, 1, 1};
   bool falloff = false;
+  // A spot light (glTF KHR_lights_punctual) emits within a cone about the unit
+  // `spot_direction`: fully inside cos_inner, fading to nothing at cos_outer by the
+  // extension's smooth profile. cos_outer < -1 (the default) emits all round.
+  Vec3 spot_direction{0, 0, -1};
+  float cos_inner = -2, cos_outer = -2;
+  // A directional light: parallel light travelling along the unit `direction`, E = I cos
+  // everywhere (`position` and `falloff` unused); its shadow rays are unbounded.
+  bool directional = false;
+  Vec3 direction{0, 0, -1};
+
+  bool is_spot() const { return cos_outer >= -1.0f; }
+  // The spot profile for light leaving towards unit `to_point` (1 for lights that are not spots).
+  float spot_factor(const Vec3& to_point) const;
 };
 
-// An emitter of uniform radiance over a shape. It is sampled by shadow rays and is not
-// itself visible to camera rays (as POV-Ray's area lights). Quads and disks emit from their
-// front (the side `normal` points to) unless two_sided; spheres emit outwards.
+// Emissive triangles (glTF emissive materials) as one light: the triangles in world space,
+// three vertices each, and the cumulative distribution of their areas for choosing one.
+struct EmissiveTriangles {
+  std::vector<Vec3> vertices;  // 3 per triangle
+  std::vector<float> cdf;      // cdf[i]: the summed area of triangles 0..i
+  float total_area = 0;
+
+  void add(const Vec3& a, const Vec3& b, const Vec3& c);  // skips triangles without area
+  size_t size() const { return vertices.size() / 3; }
+};
+
+// An emitter of uniform radiance over a shape. It is sampled by shadow rays. Quads, disks and
+// spheres are not themselves visible to camera rays (as POV-Ray's area lights); emissive
+// triangles are scene geometry, seen by every ray, and sampled here too. Quads, disks and
+// triangles emit from their front (the side `normal`, or the triangle's winding, points to)
+// unless two_sided; spheres emit outwards.
 struct AreaLight {
-  enum class Shape { Quad, Disk, Sphere };
+  enum class Shape { Quad, Disk, Sphere, Triangles };
   Shape shape = Shape::Quad;
   Vec3 center;        // disk and sphere centre; quad: the corner
   Vec3 edge_u, edge_v;  // quad: the two edges from the corner (a parallelogram)
@@ -28,6 +57,7 @@ struct AreaLight {
   Rgb radiance{1, 1, 1};
   bool two_sided = false;
   int samples = 16;   // shadow rays per shading point (N)
+  std::shared_ptr<const EmissiveTriangles> triangles;  // Shape::Triangles
 
   float area() const;
 };
@@ -44,8 +74,9 @@ struct LightSample {
 
 // Samples `light` as seen from `shading_point` with (u1, u2) in [0,1)^2. Returns false when
 // the sample cannot contribute (the shading point behind a one-sided emitter, inside a
-// sphere light). Quads and disks are sampled uniformly by area; spheres uniformly within
-// the cone of directions they subtend (pbrt-v4 §12.2.2).
+// sphere light). Quads, disks and triangles are sampled uniformly by area (a triangle chosen
+// in proportion to its area, then a uniform point on it: Turk 1990, pbrt-v4 §6.5.4);
+// spheres uniformly within the cone of directions they subtend (pbrt-v4 §12.2.2).
 bool sample_area_light(const AreaLight& light, const Vec3& shading_point, float u1, float u2, LightSample& sample);
 
 }  // namespace durer

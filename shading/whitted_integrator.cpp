@@ -24,13 +24,16 @@ bool WhittedIntegrator::passes_through(const Material& m, const Hit& hit, Sample
 
 bool WhittedIntegrator::shadow_blocked(Ray shadow, SampleContext& context) const {
   if (!has_holes_) return intersector_.occluded(shadow);
-  const Vec3 target = shadow.origin + shadow.direction * shadow.t_max;
+  // Towards a point (t_max finite) or along a direction without end (directional lights).
+  const bool bounded = std::isfinite(shadow.t_max);
+  const Vec3 target = bounded ? shadow.origin + shadow.direction * shadow.t_max : Vec3(0.0f);
   for (int pass = 0; pass <= kMaxHolePasses; ++pass) {
     Hit blocker;
     if (!intersector_.intersect(shadow, blocker)) return false;
     if (!passes_through(scene_.materials[blocker.material], blocker, context)) return true;
-    // On through the hole, towards the same end point.
-    shadow = spawn_ray_to(blocker, target, shadow.time, options_.ray_offset);
+    // On through the hole, to the same end.
+    shadow = bounded ? spawn_ray_to(blocker, target, shadow.time, options_.ray_offset)
+                     : spawn_ray(blocker, shadow.direction, shadow.time, options_.ray_offset);
   }
   return true;
 }
@@ -63,16 +66,22 @@ Rgb WhittedIntegrator::direct_lighting(const Hit& hit, const Material& m, const 
   const Vec3 viewer_side = face_forward(hit.geometric_normal, to_viewer);
   for (size_t i = 0; i < scene_.point_lights.size(); ++i) {
     const PointLight& light = scene_.point_lights[i];
-    const Vec3 to_light = light.position - hit.point;
+    const Vec3 to_light = light.directional ? -light.direction : light.position - hit.point;
     if (dot(to_light, viewer_side) <= 0 || dot(to_light, n) <= 0) continue;
-    const Ray shadow = spawn_ray_to(hit, light.position, time, options_.ray_offset);
+    float spot = 1.0f;
+    if (light.is_spot()) {
+      spot = light.spot_factor(normalize(-to_light));
+      if (spot <= 0) continue;
+    }
+    const Ray shadow = light.directional ? spawn_ray(hit, to_light, time, options_.ray_offset)
+                                         : spawn_ray_to(hit, light.position, time, options_.ray_offset);
     ++context.counters.shadow;
     const bool blocked = shadow_blocked(shadow, context);
     Rgb contribution(0.0f);
     if (!blocked) {
       const float distance2 = length_squared(to_light);
       const Vec3 l = to_light / std::sqrt(distance2);
-      const Rgb strength = light.falloff ? light.intensity / distance2 : light.intensity;
+      const Rgb strength = (light.falloff && !light.directional ? light.intensity / distance2 : light.intensity) * spot;
       contribution = phong_reflection(m, n, l, to_viewer, strength);
       sum += contribution;
     }
@@ -99,7 +108,7 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
   bool usable[kMaxSamples];
   for (size_t li = 0; li < scene_.area_lights.size(); ++li) {
     const AreaLight& light = scene_.area_lights[li];
-    const int count = std::min(std::max(1, light.samples), kMaxSamples);
+    const int count = std::min(std::max(1, options_.light_samples > 0 ? options_.light_samples : light.samples), kMaxSamples);
     for (int i = 0; i < count; ++i) {
       float u1, u2;
       pattern_sample(options_.light_pattern, i, count, context.rng, u1, u2);
@@ -141,6 +150,9 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
         decided_visible = seen == 4;
       }
     }
+    // Emissive triangles are geometry that mirror and glossy rays see; their highlight comes
+    // through those rays, so light sampling adds only the diffuse part (no double count).
+    const bool reflections_see_it = light.shape == AreaLight::Shape::Triangles && m.ks > 0;
     Rgb light_sum(0.0f);
     for (int i = 0; i < count; ++i) {
       if (!usable[i]) continue;
@@ -153,7 +165,12 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
       } else {
         lit = visible(i);
       }
-      if (lit) light_sum += phong_reflection(m, n, samples[i].direction, to_viewer, samples[i].weight);
+      if (!lit) continue;
+      if (reflections_see_it) {
+        light_sum += m.color * (m.kd * std::max(0.0f, dot(n, samples[i].direction))) * samples[i].weight;
+      } else {
+        light_sum += phong_reflection(m, n, samples[i].direction, to_viewer, samples[i].weight);
+      }
     }
     sum += light_sum / float(count);
   }

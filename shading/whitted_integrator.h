@@ -24,6 +24,7 @@ struct WhittedOptions {
   // visibility. A scene without area lights pays nothing for either.
   SamplePattern light_pattern = SamplePattern::Stratified;
   bool adaptive_penumbra = false;
+  int light_samples = 0;  // > 0: overrides every area light's own sample count
 
   static WhittedOptions from(const RenderSettings& settings) {
     WhittedOptions o;
@@ -31,6 +32,7 @@ struct WhittedOptions {
     o.min_contribution = settings.min_contribution;
     o.light_pattern = settings.light_pattern;
     o.adaptive_penumbra = settings.adaptive_penumbra;
+    o.light_samples = settings.light_samples;
     return o;
   }
 };

@@ -112,6 +112,39 @@ TEST(AreaLight, quad_irradiance_matches_lamberts_polygon_formula) {
   }
 }
 
+// Emissive triangles (glTF emissive meshes): an L-shaped polygon cut into four triangles of
+// different sizes, facing down, against Lambert's formula for the L; each triangle is chosen
+// in proportion to its area, so the estimate is unbiased for the whole shape.
+TEST(AreaLight, emissive_triangles_match_lamberts_formula_for_their_polygon) {
+  const float z = 1.2f;
+  const std::vector<Vec3> l_shape = {{-1, -1, z}, {-1, 1, z}, {0, 1, z}, {0, 0, z}, {1, 0, z}, {1, -1, z}};
+  auto tris = std::make_shared<EmissiveTriangles>();
+  // Wound so that cross(b - a, c - a) points down (-z), towards the receivers.
+  tris->add(l_shape[0], l_shape[1], l_shape[2]);
+  tris->add(l_shape[0], l_shape[2], l_shape[3]);
+  tris->add(l_shape[0], l_shape[3], l_shape[5]);
+  tris->add(l_shape[3], l_shape[4], l_shape[5]);
+  tris->add(l_shape[3], l_shape[3], l_shape[4]);  // no area: skipped
+  ASSERT_EQ(tris->size(), 4u);
+  EXPECT_FLOAT_EQ(tris->total_area, 3.0f);
+  AreaLight light;
+  light.shape = AreaLight::Shape::Triangles;
+  light.triangles = tris;
+  light.radiance = Rgb(1.5f);
+  EXPECT_FLOAT_EQ(light.area(), 3.0f);
+  for (const Vec3& p : {Vec3(0, 0, 0), Vec3(0.6f, 0.6f, 0), Vec3(-1.5f, 0.3f, 0.1f)}) {
+    const Vec3 n = normalize(Vec3(0.05f, 0.1f, 1.0f));
+    const double exact = lambert_polygon_irradiance(l_shape, p, n, 1.5);
+    for (SamplePattern pattern : {SamplePattern::Random, SamplePattern::Stratified}) {
+      const Estimate e = repeated(light, p, n, pattern, 16, 400);
+      EXPECT_NEAR(e.mean, exact, 3 * e.standard_error) << p.x << " " << p.y << " " << sample_pattern_name(pattern);
+    }
+  }
+  // Seen from above, the one-sided triangles emit nothing.
+  Pcg32 rng;
+  EXPECT_EQ(estimate_irradiance(light, {0, 0, 3}, {0, 0, -1}, SamplePattern::Stratified, 16, rng), 0.0);
+}
+
 TEST(AreaLight, sphere_light_irradiance_is_pi_l_sin2_of_the_half_angle) {
   AreaLight sphere;
   sphere.shape = AreaLight::Shape::Sphere;

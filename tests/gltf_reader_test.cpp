@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -353,6 +354,79 @@ TEST(GltfMaterials, AMaskedSurfaceLetsCameraAndShadowRaysThrough) {
   const float r2 = length_squared(light - p), cosine = 3.0f / std::sqrt(r2);
   EXPECT_NEAR(through.y, 0.8f * 4.0f * cosine / r2, 1e-4);
   EXPECT_NEAR(through.x, through.y, 1e-6);
+}
+
+// A grey diffuse floor quad lit by one KHR_lights_punctual light on a node at `translation`
+// turned by `rotation` (glTF lights shine down their node's -z).
+Scene lit_floor(const json& light, const json& translation, const json& rotation) {
+  const json grey = {{"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.8, 0.8, 1}}, {"metallicFactor", 0}}}};
+  const std::vector<Vec3> quad = {{-10, -10, 0}, {10, -10, 0}, {10, 10, 0}, {-10, 10, 0}};
+  json doc = mesh_document(quad, {0, 1, 2, 0, 2, 3}, {}, json::array({grey}));
+  doc["extensionsUsed"] = {"KHR_lights_punctual"};
+  doc["extensions"] = {{"KHR_lights_punctual", {{"lights", json::array({light})}}}};
+  doc["nodes"].push_back({{"translation", translation}, {"rotation", rotation},
+                          {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+  doc["scenes"][0]["nodes"].push_back(1);
+  return durer::read_gltf_file(write_document(doc, "punctual"));
+}
+
+// Spot lights follow KHR_lights_punctual's profile: full inside the inner cone, the squared
+// linear ramp in cos between the cones, nothing outside; E = I cos / r^2 as for points.
+TEST(GltfLights, SpotLightConeFollowsTheExtensionsProfile) {
+  const double inner = 0.2, outer = 0.4, intensity = 10;
+  const Scene scene = lit_floor({{"type", "spot"}, {"intensity", intensity},
+                                 {"spot", {{"innerConeAngle", inner}, {"outerConeAngle", outer}}}},
+                                {0, 0, 2}, {0, 0, 0, 1});
+  ASSERT_EQ(scene.point_lights.size(), 1u);
+  for (double angle : {0.1, 0.3, 0.5}) {
+    const float x = float(2 * std::tan(angle));
+    const durer::Rgb l = radiance_along(scene, Vec3(x, 0, 1), Vec3(0, 0, -1));
+    const double r2 = 4 + double(x) * x, cosine = 2 / std::sqrt(r2);
+    double profile = std::clamp((std::cos(angle) - std::cos(outer)) / (std::cos(inner) - std::cos(outer)), 0.0, 1.0);
+    profile *= profile;
+    EXPECT_NEAR(l.x, 0.8 * intensity * cosine / r2 * profile, 1e-4) << angle;
+  }
+}
+
+// A directional light gives E = I cos(theta) everywhere, however far the point.
+TEST(GltfLights, DirectionalLightHasNoFallOff) {
+  // The node turned 45 degrees about +x: its -z, the light's direction, becomes
+  // (0, sin 45, -cos 45), so cos(theta) on the floor is sqrt(1/2).
+  const double h = std::sin(M_PI / 8), c = std::cos(M_PI / 8);
+  const Scene scene = lit_floor({{"type", "directional"}, {"intensity", 3}}, {0, 0, 50}, {h, 0, 0, c});
+  ASSERT_EQ(scene.point_lights.size(), 1u);
+  EXPECT_TRUE(scene.point_lights[0].directional);
+  for (float x : {0.0f, 7.0f}) {
+    const durer::Rgb l = radiance_along(scene, Vec3(x, -2, 1), Vec3(0, 0, -1));
+    EXPECT_NEAR(l.x, 0.8 * 3 * std::sqrt(0.5), 1e-4) << x;
+  }
+}
+
+// Emissive materials become area lights over their triangles, in world space, with
+// KHR_materials_emissive_strength scaling the radiance; camera rays see the emitter too.
+TEST(GltfLights, EmissiveTrianglesAreSampledAsOneAreaLight) {
+  const json glow = {{"emissiveFactor", {1, 0.5, 0.25}},
+                     {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 4}}}}},
+                     {"pbrMetallicRoughness", {{"baseColorFactor", {0, 0, 0, 1}}, {"metallicFactor", 0}}}};
+  // Facing down (wound clockwise seen from above), 2 x 2, moved to z = 3 by its node.
+  const std::vector<Vec3> quad = {{-1, -1, 0}, {-1, 1, 0}, {1, 1, 0}, {1, -1, 0}};
+  json doc = mesh_document(quad, {0, 1, 2, 0, 2, 3}, {}, json::array({glow}));
+  doc["nodes"][0]["translation"] = {0, 0, 3};
+  doc["extensionsUsed"] = {"KHR_materials_emissive_strength"};
+  const Scene scene = durer::read_gltf_file(write_document(doc, "emissive"));
+  ASSERT_EQ(scene.area_lights.size(), 1u);
+  const durer::AreaLight& light = scene.area_lights[0];
+  EXPECT_EQ(light.shape, durer::AreaLight::Shape::Triangles);
+  EXPECT_EQ(light.radiance, Vec3(4, 2, 1));
+  EXPECT_FLOAT_EQ(light.area(), 4.0f);
+  durer::LightSample sample;
+  ASSERT_TRUE(durer::sample_area_light(light, Vec3(0, 0, 0), 0.3f, 0.6f, sample));
+  EXPECT_NEAR(sample.point.z, 3.0f, 1e-6);
+  EXPECT_FALSE(durer::sample_area_light(light, Vec3(0, 0, 5), 0.3f, 0.6f, sample));  // its back
+  // Looking up at it from below: its radiance (plus nothing, it is black).
+  const durer::Rgb seen = radiance_along(scene, Vec3(0.2f, 0.1f, 0), Vec3(0, 0, 1));
+  EXPECT_NEAR(seen.x, 4.0f, 1e-5);
+  EXPECT_NEAR(seen.z, 1.0f, 1e-5);
 }
 
 // Every sample model in ../shared/gltf loads and renders at 64x64 with finite samples only.
