@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <filesystem>
 #include <map>
 #include <mutex>
@@ -652,6 +653,29 @@ void add_emissive_lights(Scene& scene) {
   }
 }
 
+// File-system callbacks for read_gltf_memory: nothing exists, nothing can be read.
+bool no_file_exists(const std::string&, void*) { return false; }
+std::string unexpanded_path(const std::string& path, void*) { return path; }
+bool no_file_read(std::vector<unsigned char>*, std::string* error, const std::string& path, void*) {
+  if (error) *error += "cannot read '" + path + "': this glTF is read from memory\n";
+  return false;
+}
+bool no_file_written(std::string* error, const std::string&, const std::vector<unsigned char>&, void*) {
+  if (error) *error += "writing is not supported\n";
+  return false;
+}
+
+Scene scene_from_model(tinygltf::Model& model, const EncodedImages& images, const std::string& path);
+
+void report_load(bool ok, std::string error, std::string warning, const std::string& path) {
+  while (!error.empty() && (error.back() == '\n' || error.back() == ' ')) error.pop_back();
+  if (!ok) throw SceneError(path, 0, "glTF: " + (error.empty() ? std::string("cannot read the file") : error));
+  if (!warning.empty()) {
+    while (!warning.empty() && warning.back() == '\n') warning.pop_back();
+    spdlog::warn("{}: {}", path, warning);
+  }
+}
+
 }  // namespace
 
 Scene read_gltf_file(const std::string& path) {
@@ -664,12 +688,30 @@ Scene read_gltf_file(const std::string& path) {
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
   const bool ok = ext == ".glb" ? loader.LoadBinaryFromFile(&model, &error, &warning, path)
                                 : loader.LoadASCIIFromFile(&model, &error, &warning, path);
-  while (!error.empty() && (error.back() == '\n' || error.back() == ' ')) error.pop_back();
-  if (!ok) throw SceneError(path, 0, "glTF: " + (error.empty() ? std::string("cannot read the file") : error));
-  if (!warning.empty()) {
-    while (!warning.empty() && warning.back() == '\n') warning.pop_back();
-    spdlog::warn("{}: {}", path, warning);
-  }
+  report_load(ok, error, warning, path);
+  return scene_from_model(model, images, path);
+}
+
+Scene read_gltf_memory(std::string_view bytes, const std::string& name) {
+  if (bytes.size() > std::numeric_limits<unsigned int>::max()) throw SceneError(name, 0, "glTF: too large");
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  EncodedImages images;
+  loader.SetImageLoader(keep_encoded_image, &images);
+  loader.SetFsCallbacks({no_file_exists, unexpanded_path, no_file_read, no_file_written, nullptr});
+  std::string error, warning;
+  const bool binary = bytes.size() >= 4 && bytes.substr(0, 4) == "glTF";
+  const bool ok =
+      binary ? loader.LoadBinaryFromMemory(&model, &error, &warning, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                           unsigned(bytes.size()), "")
+             : loader.LoadASCIIFromString(&model, &error, &warning, bytes.data(), unsigned(bytes.size()), "");
+  report_load(ok, error, warning, name);
+  return scene_from_model(model, images, name);
+}
+
+namespace {
+
+Scene scene_from_model(tinygltf::Model& model, const EncodedImages& images, const std::string& path) {
   check_extensions(model, path);
   if (!model.animations.empty()) warn_once("animations are ignored (the rest pose is drawn)");
 
@@ -750,5 +792,7 @@ Scene read_gltf_file(const std::string& path) {
   if (scene.point_lights.empty()) scene.point_lights = thumbnail_light_rig(bounds, scene.camera);
   return scene;
 }
+
+}  // namespace
 
 }  // namespace durer

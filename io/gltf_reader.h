@@ -6,22 +6,18 @@
 // applied: a mesh used by one node is transformed into world space; a mesh used by several
 // nodes stays in object space and each node becomes a MeshInstance (an Embree instance).
 // The first perspective camera in the node tree becomes the camera; KHR_lights_punctual
-// point lights become physical point lights. Without a camera, or without lights, the
+// point, spot and directional lights become durer's point lights, and the triangles of each
+// emissive material an area light. Without a camera, or without punctual lights, the
 // default view of io/default_view.h is used.
 //
-// Materials, as far as durer's shading model goes today (see the README section):
-//   baseColorFactor.rgb        -> color (diffuse), and the tint of metal reflection
-//   metallicFactor             -> ks (mirror weight), specular_color = baseColor; kd = 1 - metallic
-//   roughnessFactor            -> shininess = 2 / alpha^2 - 2 with alpha = roughness^2
-//   KHR_materials_transmission -> transmittance; kd scaled by (1 - transmission)
-//   KHR_materials_ior          -> ior (default 1.5)
-// Not mapped yet (warned once per process): textures of any kind, emissive and
-// KHR_materials_emissive_strength, KHR_materials_volume, KHR_materials_dispersion,
-// alphaMode/alphaCutoff, spot cones (spots become point lights), directional lights (a
-// distant point light stands in), orthographic cameras, skins, morph targets, animations.
+// Materials and their textures are mapped onto durer's Phong/Whitted model as the README's
+// "glTF materials" table documents (shading/material.cpp pbr_to_phong does the mapping);
+// textures are decoded and looked up by io/oiio_texture.h. What is not mapped is warned
+// about once per process.
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "renderer/scene.h"
 
@@ -32,5 +28,10 @@ namespace durer {
 // scene's image size (durer's fov spans the shorter axis); a camera with an aspectRatio sets
 // the image height from its width.
 Scene read_gltf_file(const std::string& path);
+
+// The same from bytes in memory (a .glb when they start with its magic "glTF", else glTF
+// JSON), named `name` in messages. It never touches the file system: a buffer or image
+// given by a file URI is an error. The fuzz target reads through this.
+Scene read_gltf_memory(std::string_view bytes, const std::string& name);
 
 }  // namespace durer

@@ -44,13 +44,12 @@ struct CornerHash {
 
 }  // namespace
 
-ObjModel read_obj_file(const std::string& path, bool positions_only) {
-  tinyobj::ObjReaderConfig config;
-  config.triangulate = false;
-  config.vertex_color = false;
-  config.mtl_search_path = fs::path(path).parent_path().string();
-  tinyobj::ObjReader reader;
-  if (!reader.ParseFromFile(path, config)) {
+namespace {
+
+ObjModel model_from_reader(const tinyobj::ObjReader& reader, const std::string& path, bool positions_only);
+
+void report_parse(const tinyobj::ObjReader& reader, bool ok, const std::string& path) {
+  if (!ok) {
     std::string error = reader.Error();
     while (!error.empty() && error.back() == '\n') error.pop_back();
     throw SceneError(path, 0, "OBJ: " + (error.empty() ? std::string("cannot read the file") : error));
@@ -60,6 +59,32 @@ ObjModel read_obj_file(const std::string& path, bool positions_only) {
     while (!warning.empty() && warning.back() == '\n') warning.pop_back();
     spdlog::warn("{}: {}", path, warning);
   }
+}
+
+}  // namespace
+
+ObjModel read_obj_file(const std::string& path, bool positions_only) {
+  tinyobj::ObjReaderConfig config;
+  config.triangulate = false;
+  config.vertex_color = false;
+  config.mtl_search_path = fs::path(path).parent_path().string();
+  tinyobj::ObjReader reader;
+  report_parse(reader, reader.ParseFromFile(path, config), path);
+  return model_from_reader(reader, path, positions_only);
+}
+
+ObjModel read_obj_string(std::string_view obj, std::string_view mtl, const std::string& name, bool positions_only) {
+  tinyobj::ObjReaderConfig config;
+  config.triangulate = false;
+  config.vertex_color = false;
+  tinyobj::ObjReader reader;
+  report_parse(reader, reader.ParseFromString(std::string(obj), std::string(mtl), config), name);
+  return model_from_reader(reader, name, positions_only);
+}
+
+namespace {
+
+ObjModel model_from_reader(const tinyobj::ObjReader& reader, const std::string& path, bool positions_only) {
   const tinyobj::attrib_t& attrib = reader.GetAttrib();
   ObjModel model;
   for (const tinyobj::material_t& m : reader.GetMaterials()) model.materials.push_back(material_from_mtl(m));
@@ -156,5 +181,7 @@ ObjModel read_obj_file(const std::string& path, bool positions_only) {
   if (mesh.face_indices.empty()) throw SceneError(path, 0, "OBJ: no faces");
   return model;
 }
+
+}  // namespace
 
 }  // namespace durer

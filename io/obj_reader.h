@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "io/polygon_mesh.h"
@@ -20,5 +21,10 @@ struct ObjModel {
 // `positions_only`, normals and uvs are dropped and vertices are the file's positions, as
 // subdivision needs (a seam in the uvs must not split the surface). Throws SceneError.
 ObjModel read_obj_file(const std::string& path, bool positions_only = false);
+
+// The same from text in memory: the OBJ and the text of its .mtl (empty for none); a
+// `mtllib` names nothing on disk. The fuzz target reads through this.
+ObjModel read_obj_string(std::string_view obj, std::string_view mtl, const std::string& name,
+                         bool positions_only = false);
 
 }  // namespace durer

@@ -9,7 +9,9 @@
 #include <string>
 #include <string_view>
 
+#include "io/gltf_reader.h"
 #include "io/json_scene_reader.h"
+#include "io/obj_reader.h"
 #include "io/nff_reader.h"
 #include "io/ply_reader.h"
 #include "io/scene_error.h"
@@ -57,12 +59,48 @@ inline std::string replay_ply_reader(std::string_view data) {
   }
 }
 
+// glTF JSON or .glb bytes, read from memory (no file system): buffers, accessors, the node
+// tree, materials and their embedded textures (decoded by OpenImageIO), lights, cameras.
+inline std::string replay_gltf_reader(std::string_view data) {
+  try {
+    return scene_problem(read_gltf_memory(data, "<fuzz>.gltf"));
+  } catch (const SceneError&) {
+    return "";
+  }
+}
+
+// An OBJ, then optionally "\n#mtl\n" and the text of its .mtl (what `mtllib` reads).
+inline std::string replay_obj_reader(std::string_view data) {
+  const size_t split = data.find("\n#mtl\n");
+  const std::string_view obj = data.substr(0, split);
+  const std::string_view mtl = split == std::string_view::npos ? std::string_view() : data.substr(split + 6);
+  try {
+    const ObjModel model = read_obj_string(obj, mtl, "<fuzz>.obj");
+    const PolygonMesh& mesh = model.mesh;
+    for (uint32_t index : mesh.face_indices)
+      if (index >= mesh.positions.size()) return "face index out of range";
+    if (!mesh.normals.empty() && mesh.normals.size() != mesh.positions.size()) return "normals and positions differ";
+    if (!mesh.uvs.empty() && mesh.uvs.size() != 2 * mesh.positions.size()) return "uvs and positions differ";
+    for (uint32_t m : mesh.face_materials)
+      if (m >= model.materials.size()) return "face material out of range";
+    size_t corners = 0;
+    for (uint32_t n : mesh.face_sizes) corners += n;
+    if (!mesh.face_sizes.empty() && corners != mesh.face_indices.size()) return "face sizes do not add up";
+    if (mesh.face_sizes.empty() && mesh.face_indices.size() % 3 != 0) return "triangle indices not a multiple of 3";
+    return "";
+  } catch (const SceneError&) {
+    return "";
+  }
+}
+
 // The replay function of target `name` (the fuzz_*.cpp file's name), or null.
 using Replay = std::string (*)(std::string_view);
 inline Replay replay_of(const std::string& name) {
   if (name == "fuzz_nff_reader") return replay_nff_reader;
   if (name == "fuzz_json_scene_reader") return replay_json_scene_reader;
   if (name == "fuzz_ply_reader") return replay_ply_reader;
+  if (name == "fuzz_gltf_reader") return replay_gltf_reader;
+  if (name == "fuzz_obj_reader") return replay_obj_reader;
   return nullptr;
 }
 
