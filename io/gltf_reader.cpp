@@ -15,6 +15,7 @@
 #include "io/default_view.h"
 #include "io/oiio_texture.h"
 #include "io/scene_error.h"
+#include "io/scene_limits.h"
 
 namespace fs = std::filesystem;
 
@@ -229,12 +230,28 @@ const tinygltf::Value* extension(const tinygltf::ExtensionMap& extensions, const
 // The encoded bytes of each image, by image index, as tinygltf hands them over: durer
 // decodes them itself through OpenImageIO (only the textures a material uses).
 struct EncodedImages {
+  const tinygltf::Model* model = nullptr;  // the model being loaded (its buffers come first)
   std::map<int, std::vector<unsigned char>> bytes;
 };
 
-bool keep_encoded_image(tinygltf::Image*, const int index, std::string*, std::string*, int, int,
+bool keep_encoded_image(tinygltf::Image* image, const int index, std::string* error, std::string*, int, int,
                         const unsigned char* data, int size, void* user) {
   auto* images = static_cast<EncodedImages*>(user);
+  if (image && image->bufferView >= 0 && images->model) {
+    // tinygltf hands over an image's bufferView without checking that it lies inside its
+    // buffer (found by fuzz_gltf_reader): check before reading a byte of it.
+    const tinygltf::Model& model = *images->model;
+    const size_t v = size_t(image->bufferView);
+    const bool inside = v < model.bufferViews.size() && size_t(model.bufferViews[v].buffer) < model.buffers.size() &&
+                        model.bufferViews[v].byteOffset <= model.buffers[size_t(model.bufferViews[v].buffer)].data.size() &&
+                        model.bufferViews[v].byteLength <=
+                            model.buffers[size_t(model.bufferViews[v].buffer)].data.size() - model.bufferViews[v].byteOffset &&
+                        model.bufferViews[v].byteLength <= size_t(std::numeric_limits<int>::max());
+    if (!inside) {
+      if (error) *error += "image " + std::to_string(index) + ": its bufferView reaches past the end of its buffer\n";
+      return false;
+    }
+  }
   if (data && size > 0) images->bytes[index].assign(data, data + size);
   return true;
 }
@@ -329,6 +346,12 @@ class MaterialReader {
       m.alpha_mode = AlphaMode::Blend;
     }
     m.alpha = alpha;
+    const auto finite = [](float x) { return std::isfinite(x); };
+    if (!is_finite(m.color) || !is_finite(m.specular_color) || !is_finite(m.emission) || !is_finite(m.absorption) ||
+        !is_finite(m.transmission_color) || !finite(m.kd) || !finite(m.ks) || !finite(m.shininess) ||
+        !finite(m.transmittance) || !finite(m.ior) || !finite(m.alpha) || !finite(m.alpha_cutoff) ||
+        (m.dispersion.dispersive() && !finite(m.dispersion.abbe)))
+      throw SceneError(path_, 0, "material '" + m.name + "' has a value that is not finite as a float");
     return m;
   }
 
@@ -575,20 +598,35 @@ void walk(const tinygltf::Model& model, int node_index, const Affine3& parent, i
   for (int child : node.children) walk(model, child, world, depth + 1, out, path);
 }
 
-void set_camera(const tinygltf::Camera& gc, const Affine3& world, Scene& scene) {
+// Returns false, with a warning, for a camera durer cannot use (the scene is framed instead).
+bool set_camera(const tinygltf::Camera& gc, const Affine3& world, Scene& scene, const std::string& path) {
   const tinygltf::PerspectiveCamera& p = gc.perspective;
+  // glTF's yfov spans the image height and must lie in (0, pi); durer's fov spans the
+  // shorter axis. An aspect ratio sets the height from the width, within durer's limits.
+  if (!(p.yfov > 0 && p.yfov < M_PI)) throw SceneError(path, 0, "camera yfov must be in (0, pi) radians");
   RenderSettings& s = scene.settings;
-  if (p.aspectRatio > 0) s.height = std::max(1, int(std::lround(double(s.width) / p.aspectRatio)));
-  // glTF's yfov spans the image height; durer's fov spans the shorter axis.
-  const double yfov = p.yfov > 0 ? p.yfov : M_PI / 4;
-  double fov = yfov;
-  if (s.width < s.height) fov = 2.0 * std::atan(std::tan(yfov * 0.5) * double(s.width) / double(s.height));
-  scene.camera.fov_degrees = float(fov * 180.0 / M_PI);
+  int height = s.height;
+  if (p.aspectRatio > 0) {
+    const double h = std::round(double(s.width) / p.aspectRatio);
+    if (!(h >= 1 && h <= 65536)) throw SceneError(path, 0, "camera aspectRatio gives an image height outside [1, 65536]");
+    height = int(h);
+  }
   // The camera looks down its local -z with +y up.
-  scene.camera.from = world.point({0, 0, 0});
-  scene.camera.at = scene.camera.from + normalize(world.vector({0, 0, -1}));
-  scene.camera.up = normalize(world.vector({0, 1, 0}));
-  scene.camera.hither = float(std::max(0.0, p.znear));
+  const Vec3 from = world.point({0, 0, 0}), forward = world.vector({0, 0, -1}), up = world.vector({0, 1, 0});
+  if (!is_finite(from) || !(length(forward) > 0) || !is_finite(forward) || !(length(cross(forward, up)) > 0) ||
+      !is_finite(up)) {
+    warn_once("a camera whose node transform leaves it no view direction is ignored (the scene is framed instead)");
+    return false;
+  }
+  s.height = height;
+  double fov = p.yfov;
+  if (s.width < s.height) fov = 2.0 * std::atan(std::tan(p.yfov * 0.5) * double(s.width) / double(s.height));
+  scene.camera.fov_degrees = float(fov * 180.0 / M_PI);
+  scene.camera.from = from;
+  scene.camera.at = from + normalize(forward);
+  scene.camera.up = normalize(up);
+  scene.camera.hither = float(std::isfinite(p.znear) ? std::max(0.0, p.znear) : 0.0);
+  return true;
 }
 
 void add_light(const tinygltf::Light& gl, const Affine3& world, Scene& scene) {
@@ -611,7 +649,34 @@ void add_light(const tinygltf::Light& gl, const Affine3& world, Scene& scene) {
       light.cos_outer = float(std::cos(gl.spot.outerConeAngle));
     }
   }
+  if (!is_finite(light.intensity) || !(max_abs_component(light.position) <= kMaxSceneNumber) ||
+      !is_finite(light.direction) || !is_finite(light.spot_direction) || !std::isfinite(light.cos_inner) ||
+      !std::isfinite(light.cos_outer)) {
+    warn_once("a light that is not finite (its values or its node transform) is skipped");
+    return;
+  }
   scene.point_lights.push_back(light);
+}
+
+// Positions must be finite and within kMaxSceneNumber after the node transforms (the fuzz
+// target found NaN and overflowing ones); vertex normals that are not finite are dropped.
+void check_geometry(Scene& scene, const std::string& path) {
+  for (TriangleMesh& mesh : scene.meshes) {
+    for (const Vec3& p : mesh.positions)
+      if (!(max_abs_component(p) <= kMaxSceneNumber))
+        throw SceneError(path, 0, "mesh '" + mesh.name + "' has a vertex that is not finite or beyond 1e17");
+    for (const Vec3& n : mesh.normals)
+      if (!is_finite(n)) {
+        warn_once("vertex normals that are not finite are dropped (the mesh is flat-shaded)");
+        mesh.normals.clear();
+        break;
+      }
+  }
+  for (const MeshInstance& instance : scene.instances)
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c)
+        if (!(std::fabs(instance.object_to_world.m[r][c]) <= kMaxSceneNumber))
+          throw SceneError(path, 0, "a node transform is not finite or beyond 1e17");
 }
 
 // Emissive materials light the scene: the triangles of each emissive material, in world
@@ -682,6 +747,7 @@ Scene read_gltf_file(const std::string& path) {
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   EncodedImages images;
+  images.model = &model;
   loader.SetImageLoader(keep_encoded_image, &images);
   std::string error, warning;
   std::string ext = fs::path(path).extension().string();
@@ -697,6 +763,7 @@ Scene read_gltf_memory(std::string_view bytes, const std::string& name) {
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   EncodedImages images;
+  images.model = &model;
   loader.SetImageLoader(keep_encoded_image, &images);
   loader.SetFsCallbacks({no_file_exists, unexpanded_path, no_file_read, no_file_written, nullptr});
   std::string error, warning;
@@ -772,8 +839,12 @@ Scene scene_from_model(tinygltf::Model& model, const EncodedImages& images, cons
     if (!(std::fabs(p.world.determinant()) > 0)) continue;  // a zero scale hides the node
     scene.instances.push_back({uint32_t(proto), p.world});
   }
+  check_geometry(scene, path);
   scene.finalize();
   const Bounds3 bounds = scene.bounds();
+  if (!bounds.empty() && !(max_abs_component(bounds.lower) <= kMaxSceneNumber &&
+                           max_abs_component(bounds.upper) <= kMaxSceneNumber))
+    throw SceneError(path, 0, "the scene reaches beyond 1e17 (or is not finite) after its node transforms");
   add_emissive_lights(scene);
 
   bool have_camera = false;
@@ -783,7 +854,7 @@ Scene scene_from_model(tinygltf::Model& model, const EncodedImages& images, cons
       warn_once("orthographic cameras are not supported (the scene is framed instead)");
       continue;
     }
-    set_camera(gc, c.world, scene);
+    if (!set_camera(gc, c.world, scene, path)) continue;
     have_camera = true;
     break;
   }
