@@ -191,7 +191,8 @@ void run_watertightness(const StudyOptions& opt) {
     }
   }
   const WatertightMethod methods[] = {WatertightMethod::MollerTrumbore, WatertightMethod::Watertight,
-                                      WatertightMethod::EmbreeDefault, WatertightMethod::EmbreeRobust};
+                                      WatertightMethod::EmbreeDefault, WatertightMethod::EmbreeRobust,
+                                      WatertightMethod::EmbreeWatertight};
   const std::pair<AimSide, AimTarget> categories[] = {{AimSide::Outside, AimTarget::Edge},
                                                       {AimSide::Outside, AimTarget::Vertex},
                                                       {AimSide::Inside, AimTarget::Edge},
@@ -207,6 +208,9 @@ void run_watertightness(const StudyOptions& opt) {
     fast.robust = false;
     const auto embree_default = make_embree_intersector(scene, fast);
     const auto embree_robust = make_embree_intersector(scene);
+    EmbreeOptions watertight;
+    watertight.watertight_triangles = true;
+    const auto embree_watertight = make_embree_intersector(scene, watertight);
     const std::string mesh_label = fmt::format("{}, {} triangles", nm.name, nm.mesh.triangle_count());
     std::vector<LeakCount> totals(std::size(methods));
     for (const auto& [side, target] : categories) {
@@ -215,7 +219,8 @@ void run_watertightness(const StudyOptions& opt) {
         const WatertightMethod m = methods[mi];
         const Intersector* intersector = m == WatertightMethod::EmbreeDefault  ? embree_default.get()
                                          : m == WatertightMethod::EmbreeRobust ? embree_robust.get()
-                                                                               : nullptr;
+                                         : m == WatertightMethod::EmbreeWatertight ? embree_watertight.get()
+                                                                                   : nullptr;
         const LeakCount c = count_leaks(nm.mesh, topo, m, intersector, side, target, rays_per_category);
         csv.add({nm.name, std::to_string(nm.mesh.triangle_count()), aim_name(side, target), watertight_method_name(m),
                  std::to_string(c.rays), std::to_string(c.leaks),

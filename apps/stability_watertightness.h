@@ -16,6 +16,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include "renderer/watertight_triangle.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -207,40 +209,6 @@ inline bool aim_ray(const TriangleMesh& mesh, const MeshTopology& topo, AimSide 
   return false;
 }
 
-// The watertight ray/triangle test of Woop, Benthin and Wald, "Watertight Ray/Triangle
-// Intersection", JCGT 2(1), 2013, without back-face culling: the vertices are translated to
-// the ray origin and sheared so that the ray runs along +z; the 2D edge functions U, V, W of
-// the projected vertices then decide inside/outside, and where one is exactly zero it is
-// recomputed in double. Each projected vertex is computed once per triangle from the
-// vertex alone, so triangles that share an edge or a vertex evaluate it identically: no
-// ray passes between them.
-inline bool intersect_triangle_watertight(const Vec3& origin, const Vec3& direction, const Vec3& p0, const Vec3& p1,
-                                          const Vec3& p2, float t_min, float t_max, float& t) {
-  // The ray's dominant axis becomes z; swapping x and y when it points down keeps the winding.
-  const Vec3 ad = abs(direction);
-  const int kz = ad.x > ad.y ? (ad.x > ad.z ? 0 : 2) : (ad.y > ad.z ? 1 : 2);
-  int kx = (kz + 1) % 3, ky = (kx + 1) % 3;
-  if (direction[kz] < 0) std::swap(kx, ky);
-  const float sx = direction[kx] / direction[kz], sy = direction[ky] / direction[kz], sz = 1.0f / direction[kz];
-  const Vec3 a = p0 - origin, b = p1 - origin, c = p2 - origin;
-  const float ax = a[kx] - sx * a[kz], ay = a[ky] - sy * a[kz];
-  const float bx = b[kx] - sx * b[kz], by = b[ky] - sy * b[kz];
-  const float cx = c[kx] - sx * c[kz], cy = c[ky] - sy * c[kz];
-  float u = cx * by - cy * bx, v = ax * cy - ay * cx, w = bx * ay - by * ax;
-  if (u == 0 || v == 0 || w == 0) {
-    u = float(double(cx) * double(by) - double(cy) * double(bx));
-    v = float(double(ax) * double(cy) - double(ay) * double(cx));
-    w = float(double(bx) * double(ay) - double(by) * double(ax));
-  }
-  if ((u < 0 || v < 0 || w < 0) && (u > 0 || v > 0 || w > 0)) return false;
-  const float det = u + v + w;
-  if (det == 0) return false;
-  const float tt = (u * (sz * a[kz]) + v * (sz * b[kz]) + w * (sz * c[kz])) / det;
-  if (!(tt > t_min && tt < t_max)) return false;
-  t = tt;
-  return true;
-}
-
 // The triangles around the target: every triangle that shares a vertex with one that meets
 // there. Triangles farther away cannot catch a ray that passes within rounding of the
 // target before it gets there (it starts in front of, or behind, all of them locally); the
@@ -284,7 +252,7 @@ inline bool watertight_hits(const TriangleMesh& mesh, const Ray& ray, const std:
   return false;
 }
 
-enum class WatertightMethod { MollerTrumbore, Watertight, EmbreeDefault, EmbreeRobust };
+enum class WatertightMethod { MollerTrumbore, Watertight, EmbreeDefault, EmbreeRobust, EmbreeWatertight };
 
 inline const char* watertight_method_name(WatertightMethod m) {
   switch (m) {
@@ -296,6 +264,8 @@ inline const char* watertight_method_name(WatertightMethod m) {
       return "Embree default";
     case WatertightMethod::EmbreeRobust:
       return "Embree robust (durer)";
+    case WatertightMethod::EmbreeWatertight:
+      return "Embree + watertight triangles (--watertight)";
   }
   return "?";
 }
@@ -332,7 +302,8 @@ inline LeakCount count_leaks(const TriangleMesh& mesh, const MeshTopology& topo,
       if (!aim_ray(mesh, topo, side, target, seed, i, aimed)) continue;
       ++local_traced;
       bool caught;
-      if (method == WatertightMethod::EmbreeDefault || method == WatertightMethod::EmbreeRobust) {
+      if (method == WatertightMethod::EmbreeDefault || method == WatertightMethod::EmbreeRobust ||
+          method == WatertightMethod::EmbreeWatertight) {
         caught = intersector->intersect(aimed.ray, hit);
       } else {
         triangles_around(mesh, topo, aimed, around);

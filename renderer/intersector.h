@@ -47,6 +47,11 @@ struct EmbreeOptions {
   enum class BuildQuality : uint8_t { Auto, Low, Medium, High };
   Compact compact = Compact::Auto;
   BuildQuality build_quality = BuildQuality::Auto;
+  // Triangles as Embree user geometry with durer's watertight test (Woop, Benthin and Wald
+  // 2013, renderer/watertight_triangle.h) instead of Embree's own triangles: no ray passes
+  // between triangles at shared edges or vertices, at the cost of a callback per candidate
+  // (README "Where methods fail" measures both).
+  bool watertight_triangles = false;
   EmbreeBuildStats* build_stats = nullptr;  // when set, filled in by the build
 };
 

@@ -111,13 +111,53 @@ TEST(Watertightness, embree_robust_lets_no_ray_through_shared_edges) {
 
 // Embree 3's robust mode still has cracks exactly at vertices (its maintainers say so in
 // RenderKit/embree issues #174, #181, #188, #381): about 1 in 2,000 rays aimed at a vertex
-// of this mesh passes through (durer-stability measures it). Enable this when durer's
-// default triangle test closes them.
+// of this mesh passes through (durer-stability measures it). `--watertight` closes them at
+// about 1.75x the traversal cost; enable this if that mode becomes the default.
 TEST(Watertightness, DISABLED_embree_robust_lets_no_ray_through_vertices) {
   TracingThreads threads(2);
   const ClosedMesh m;
   const auto robust = make_embree_intersector(m.scene);
   EXPECT_EQ(leaks(m, WatertightMethod::EmbreeRobust, robust.get(), AimTarget::Vertex, 50000), 0u);
+}
+
+// `--watertight` (EmbreeOptions::watertight_triangles): Embree's traversal over durer's
+// watertight test closes the vertex cracks, from outside and inside. Without the few-ulp
+// padding of the user bounds, the traversal culled about 1 in 8 vertex rays: this fails then.
+TEST(Watertightness, embree_with_watertight_triangles_lets_no_ray_through_edges_or_vertices) {
+  TracingThreads threads(2);
+  const ClosedMesh m;
+  EmbreeOptions options;
+  options.watertight_triangles = true;
+  const auto watertight = make_embree_intersector(m.scene, options);
+  EXPECT_EQ(leaks(m, WatertightMethod::EmbreeWatertight, watertight.get(), AimTarget::Edge, 50000), 0u);
+  EXPECT_EQ(leaks(m, WatertightMethod::EmbreeWatertight, watertight.get(), AimTarget::Vertex, 50000), 0u);
+}
+
+// The watertight mode finds the same hits as Embree's triangles away from edges: the same
+// primitive, t and barycentrics on random rays through the icosphere.
+TEST(Watertightness, watertight_triangles_agree_with_embree_triangles_on_ordinary_rays) {
+  const ClosedMesh m;
+  EmbreeOptions options;
+  options.watertight_triangles = true;
+  const auto watertight = make_embree_intersector(m.scene, options);
+  const auto robust = make_embree_intersector(m.scene);
+  Pcg32 rng(5, 9);
+  int compared = 0;
+  for (int i = 0; i < 20000; ++i) {
+    Ray ray;
+    ray.origin = Vec3(rng.next_float() * 2.4f - 1.2f, rng.next_float() * 2.4f - 1.2f, 4);
+    ray.direction = Vec3(rng.next_float() * 0.4f - 0.2f, rng.next_float() * 0.4f - 0.2f, -1);
+    Hit a, b;
+    const bool ha = robust->intersect(ray, a), hb = watertight->intersect(ray, b);
+    ASSERT_EQ(ha, hb) << i;
+    if (!ha) continue;
+    ++compared;
+    EXPECT_EQ(a.primitive, b.primitive) << i;
+    EXPECT_NEAR(a.t, b.t, 1e-5f * a.t) << i;
+    EXPECT_NEAR(a.point.x, b.point.x, 1e-5f) << i;
+    EXPECT_NEAR(a.point.y, b.point.y, 1e-5f) << i;
+  }
+  EXPECT_GT(compared, 5000);
 }
 
 TEST(Watertightness, watertight_test_lets_no_ray_through_edges_or_vertices) {

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <ctime>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -12,6 +13,7 @@
 #include "renderer/intersector.h"
 #include "renderer/scene.h"
 #include "renderer/shapes.h"
+#include "renderer/watertight_triangle.h"
 
 namespace durer {
 namespace {
@@ -171,6 +173,97 @@ void attach_triangle_mesh(RTCDevice device, RTCScene scene, const TriangleMesh& 
   throw_on_embree_error(device, "attaching a triangle mesh");
 }
 
+// Watertight mode: each triangle is a user primitive whose callbacks run durer's watertight
+// test on the shared buffers (no copy); moving meshes interpolate their two time steps.
+const Vec3* triangle_vertices(const TriangleMesh& mesh, unsigned prim, float time, Vec3 (&out)[3]) {
+  const uint32_t* idx = &mesh.indices[3 * size_t(prim)];
+  for (int k = 0; k < 3; ++k) {
+    out[k] = mesh.positions[idx[k]];
+    if (!mesh.positions_end.empty()) out[k] = out[k] * (1 - time) + mesh.positions_end[idx[k]] * time;
+  }
+  return out;
+}
+
+void watertight_bounds(const RTCBoundsFunctionArguments* args) {
+  const TriangleMesh& mesh = *static_cast<const TriangleMesh*>(args->geometryUserPtr);
+  Vec3 p[3];
+  triangle_vertices(mesh, args->primID, float(args->timeStep), p);
+  // Padded by a few ulps of the coordinates: a ray through a vertex or an edge on the box's
+  // face must not be culled by the traversal's rounding before the exact test sees it.
+  const Vec3 lo0 = min(p[0], min(p[1], p[2])), hi0 = max(p[0], max(p[1], p[2]));
+  const float pad = 4.0f * std::numeric_limits<float>::epsilon() * std::max(max_abs_component(lo0), max_abs_component(hi0)) +
+                    std::numeric_limits<float>::min();
+  const Vec3 lo = lo0 - Vec3(pad), hi = hi0 + Vec3(pad);
+  args->bounds_o->lower_x = lo.x;
+  args->bounds_o->lower_y = lo.y;
+  args->bounds_o->lower_z = lo.z;
+  args->bounds_o->upper_x = hi.x;
+  args->bounds_o->upper_y = hi.y;
+  args->bounds_o->upper_z = hi.z;
+}
+
+void watertight_intersect(const RTCIntersectFunctionNArguments* args) {
+  const TriangleMesh& mesh = *static_cast<const TriangleMesh*>(args->geometryUserPtr);
+  RTCRayHitN* rayhit = args->rayhit;
+  RTCRayN* ray = RTCRayHitN_RayN(rayhit, args->N);
+  RTCHitN* hit = RTCRayHitN_HitN(rayhit, args->N);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    Vec3 p[3];
+    triangle_vertices(mesh, args->primID, RTCRayN_time(ray, args->N, i), p);
+    float t, u, v;
+    if (!intersect_triangle_watertight(ray_origin(ray, args->N, i), ray_direction(ray, args->N, i), p[0], p[1], p[2],
+                                       RTCRayN_tnear(ray, args->N, i), RTCRayN_tfar(ray, args->N, i), t, u, v))
+      continue;
+    const Vec3 n = cross(p[1] - p[0], p[2] - p[0]);
+    RTCRayN_tfar(ray, args->N, i) = t;
+    RTCHitN_Ng_x(hit, args->N, i) = n.x;
+    RTCHitN_Ng_y(hit, args->N, i) = n.y;
+    RTCHitN_Ng_z(hit, args->N, i) = n.z;
+    RTCHitN_u(hit, args->N, i) = u;
+    RTCHitN_v(hit, args->N, i) = v;
+    RTCHitN_primID(hit, args->N, i) = args->primID;
+    RTCHitN_geomID(hit, args->N, i) = args->geomID;
+    RTCHitN_instID(hit, args->N, i, 0) = args->context->instID[0];
+  }
+}
+
+void watertight_occluded(const RTCOccludedFunctionNArguments* args) {
+  const TriangleMesh& mesh = *static_cast<const TriangleMesh*>(args->geometryUserPtr);
+  RTCRayN* ray = args->ray;
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    Vec3 p[3];
+    triangle_vertices(mesh, args->primID, RTCRayN_time(ray, args->N, i), p);
+    float t;
+    if (intersect_triangle_watertight(ray_origin(ray, args->N, i), ray_direction(ray, args->N, i), p[0], p[1], p[2],
+                                      RTCRayN_tnear(ray, args->N, i), RTCRayN_tfar(ray, args->N, i), t))
+      RTCRayN_tfar(ray, args->N, i) = -INFINITY;
+  }
+}
+
+void attach_watertight_mesh(RTCDevice device, RTCScene scene, const TriangleMesh& mesh, unsigned geom_id) {
+  RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+  rtcSetGeometryUserPrimitiveCount(geom, unsigned(mesh.triangle_count()));
+  if (!mesh.positions_end.empty()) rtcSetGeometryTimeStepCount(geom, 2);
+  rtcSetGeometryUserData(geom, const_cast<TriangleMesh*>(&mesh));
+  rtcSetGeometryBoundsFunction(geom, watertight_bounds, nullptr);
+  rtcSetGeometryIntersectFunction(geom, watertight_intersect);
+  rtcSetGeometryOccludedFunction(geom, watertight_occluded);
+  rtcCommitGeometry(geom);
+  rtcAttachGeometryByID(scene, geom, geom_id);
+  rtcReleaseGeometry(geom);
+  throw_on_embree_error(device, "attaching a watertight triangle mesh");
+}
+
+void attach_mesh(RTCDevice device, RTCScene scene, const TriangleMesh& mesh, unsigned geom_id,
+                 const EmbreeOptions& options) {
+  if (options.watertight_triangles)
+    attach_watertight_mesh(device, scene, mesh, geom_id);
+  else
+    attach_triangle_mesh(device, scene, mesh, geom_id);
+}
+
 RTCScene new_scene(RTCDevice device, const EmbreeOptions& options, size_t triangles) {
   RTCScene handle = rtcNewScene(device);
   int flags = RTC_SCENE_FLAG_NONE;
@@ -196,7 +289,7 @@ RTCScene new_scene(RTCDevice device, const EmbreeOptions& options, size_t triang
 RTCScene build_prototype_scene(RTCDevice device, const TriangleMesh& mesh, const EmbreeOptions& options,
                                size_t scene_triangles) {
   RTCScene handle = new_scene(device, options, scene_triangles);
-  attach_triangle_mesh(device, handle, mesh, 0);
+  attach_mesh(device, handle, mesh, 0, options);
   rtcCommitScene(handle);
   throw_on_embree_error(device, "building an instanced mesh's BVH");
   return handle;
@@ -225,7 +318,7 @@ RTCScene build_embree_scene(RTCDevice device, const Scene& scene, const EmbreeOp
   for (unsigned id = 0; id < table.size(); ++id) {
     switch (table[id].kind) {
       case GeometryKind::Triangles:
-        attach_triangle_mesh(device, handle, scene.meshes[table[id].index], id);
+        attach_mesh(device, handle, scene.meshes[table[id].index], id, options);
         break;
       case GeometryKind::Spheres:
         attach_user_geometry(device, handle, scene.spheres, id);
