@@ -177,6 +177,23 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
   return sum;
 }
 
+Rgb WhittedIntegrator::trace_lobe(const Hit& hit, float time, const Vec3& axis, float exponent, const Vec3& side,
+                                  int count, const Rgb& branch, const MediumStack& media, RayKind kind, int depth,
+                                  SampleContext& context, RayTreeNode* node) const {
+  const Frame lobe = Frame::from_normal(axis);
+  Rgb sum(0.0f);
+  for (int i = 0; i < count; ++i) {
+    float u1, u2;
+    pattern_sample(SamplePattern::Stratified, i, count, context.rng, u1, u2);
+    const Vec3 w = lobe.to_world(sample_cosine_power(u1, u2, exponent));
+    if (dot(w, side) <= 0) continue;
+    ++context.counters.secondary;
+    RayTreeNode* child = node ? node->add_child(kind) : nullptr;
+    sum += trace(spawn_ray(hit, w, time, options_.ray_offset), depth + 1, branch, media, context, child);
+  }
+  return sum / float(count);
+}
+
 Rgb WhittedIntegrator::trace(const Ray& ray, int depth, const Rgb& weight, const MediumStack& media,
                              SampleContext& context, RayTreeNode* node, int holes) const {
   Hit hit;
@@ -276,19 +293,9 @@ Rgb WhittedIntegrator::shade(const Ray& ray, const Hit* found, int depth, const 
       const int count = depth == 0 ? std::max(1, m.glossy_samples) : 1;
       const Rgb branch = weight * gloss_weight / float(count);
       if (max_component(weight * gloss_weight) > options_.min_contribution) {
-        const Frame lobe = Frame::from_normal(mirror);
         const Vec3 outward = entering ? hit.geometric_normal : -hit.geometric_normal;
-        Rgb sum(0.0f);
-        for (int i = 0; i < count; ++i) {
-          float u1, u2;
-          pattern_sample(SamplePattern::Stratified, i, count, context.rng, u1, u2);
-          const Vec3 w = lobe.to_world(sample_cosine_power(u1, u2, m.glossy_exponent));
-          if (dot(w, outward) <= 0) continue;
-          ++context.counters.secondary;
-          RayTreeNode* child = node ? node->add_child(RayKind::Reflection) : nullptr;
-          sum += trace(spawn_ray(hit, w, ray.time, options_.ray_offset), depth + 1, branch, media, context, child);
-        }
-        result += gloss_weight * sum / float(count);
+        result += gloss_weight * trace_lobe(hit, ray.time, mirror, m.glossy_exponent, outward, count, branch, media,
+                                            RayKind::Reflection, depth, context, node);
       }
     }
     const Rgb reflect_weight =
@@ -312,20 +319,10 @@ Rgb WhittedIntegrator::shade(const Ray& ray, const Hit* found, int depth, const 
           // refracted direction, as glossy reflection spreads the mirror ray; directions that
           // would not cross the surface carry nothing.
           const int count = depth == 0 ? std::max(1, m.glossy_samples) : 1;
-          const Frame lobe = Frame::from_normal(ideal);
           const Vec3 beyond_side = entering ? -hit.geometric_normal : hit.geometric_normal;
-          Rgb sum(0.0f);
-          for (int i = 0; i < count; ++i) {
-            float u1, u2;
-            pattern_sample(SamplePattern::Stratified, i, count, context.rng, u1, u2);
-            const Vec3 w = lobe.to_world(sample_cosine_power(u1, u2, m.transmission_glossy_exponent));
-            if (dot(w, beyond_side) <= 0) continue;
-            ++context.counters.secondary;
-            RayTreeNode* child = node ? node->add_child(RayKind::Refraction) : nullptr;
-            sum += trace(spawn_ray(hit, w, ray.time, options_.ray_offset), depth + 1, branch_t / float(count), inside,
-                         context, child);
-          }
-          result += transmit_weight * sum / float(count);
+          result += transmit_weight * trace_lobe(hit, ray.time, ideal, m.transmission_glossy_exponent, beyond_side,
+                                                 count, branch_t / float(count), inside, RayKind::Refraction, depth,
+                                                 context, node);
         } else {
           const Ray refracted = spawn_ray(hit, ideal, ray.time, options_.ray_offset);
           ++context.counters.secondary;

@@ -62,6 +62,12 @@ class WhittedIntegrator final : public Integrator {
             RayTreeNode* node, int holes = 0) const;
   Rgb shade(const Ray& ray, const Hit* hit, int depth, const Rgb& weight, const MediumStack& media,
             SampleContext& context, RayTreeNode* node, int holes = 0) const;
+  // The mean radiance of `count` rays drawn stratified from the cos^n lobe (n = `exponent`)
+  // about `axis`: glossy reflection and rough transmission. Directions on the wrong side of
+  // the surface (dot with `side` <= 0) carry nothing but count in the mean.
+  Rgb trace_lobe(const Hit& hit, float time, const Vec3& axis, float exponent, const Vec3& side, int count,
+                 const Rgb& branch, const MediumStack& media, RayKind kind, int depth, SampleContext& context,
+                 RayTreeNode* node) const;
   Rgb direct_lighting(const Hit& hit, const Material& m, const Vec3& n, const Vec3& to_viewer, float time,
                       SampleContext& context, RayTreeNode* node) const;
   Rgb area_lighting(const Hit& hit, const Material& m, const Vec3& n, const Vec3& to_viewer, float time,

@@ -44,16 +44,22 @@ inline std::string replay_json_scene_reader(std::string_view data) {
   }
 }
 
+// What is wrong with a polygon mesh a reader returned ("" when nothing).
+inline std::string polygon_mesh_problem(const PolygonMesh& mesh) {
+  for (uint32_t index : mesh.face_indices)
+    if (index >= mesh.positions.size()) return "face index out of range";
+  if (!mesh.normals.empty() && mesh.normals.size() != mesh.positions.size()) return "normals and positions differ";
+  if (!mesh.uvs.empty() && mesh.uvs.size() != 2 * mesh.positions.size()) return "uvs and positions differ";
+  size_t corners = 0;
+  for (uint32_t n : mesh.face_sizes) corners += n;
+  if (!mesh.face_sizes.empty() && corners != mesh.face_indices.size()) return "face sizes do not add up";
+  if (mesh.face_sizes.empty() && mesh.face_indices.size() % 3 != 0) return "triangle indices not a multiple of 3";
+  return "";
+}
+
 inline std::string replay_ply_reader(std::string_view data) {
   try {
-    const PolygonMesh mesh = read_ply(data, "<fuzz>");
-    for (uint32_t index : mesh.face_indices)
-      if (index >= mesh.positions.size()) return "face index out of range";
-    size_t corners = 0;
-    for (uint32_t n : mesh.face_sizes) corners += n;
-    if (!mesh.face_sizes.empty() && corners != mesh.face_indices.size()) return "face sizes do not add up";
-    if (mesh.face_sizes.empty() && mesh.face_indices.size() % 3 != 0) return "triangle indices not a multiple of 3";
-    return "";
+    return polygon_mesh_problem(read_ply(data, "<fuzz>"));
   } catch (const SceneError&) {
     return "";
   }
@@ -76,18 +82,9 @@ inline std::string replay_obj_reader(std::string_view data) {
   const std::string_view mtl = split == std::string_view::npos ? std::string_view() : data.substr(split + 6);
   try {
     const ObjModel model = read_obj_string(obj, mtl, "<fuzz>.obj");
-    const PolygonMesh& mesh = model.mesh;
-    for (uint32_t index : mesh.face_indices)
-      if (index >= mesh.positions.size()) return "face index out of range";
-    if (!mesh.normals.empty() && mesh.normals.size() != mesh.positions.size()) return "normals and positions differ";
-    if (!mesh.uvs.empty() && mesh.uvs.size() != 2 * mesh.positions.size()) return "uvs and positions differ";
-    for (uint32_t m : mesh.face_materials)
+    for (uint32_t m : model.mesh.face_materials)
       if (m >= model.materials.size()) return "face material out of range";
-    size_t corners = 0;
-    for (uint32_t n : mesh.face_sizes) corners += n;
-    if (!mesh.face_sizes.empty() && corners != mesh.face_indices.size()) return "face sizes do not add up";
-    if (mesh.face_sizes.empty() && mesh.face_indices.size() % 3 != 0) return "triangle indices not a multiple of 3";
-    return "";
+    return polygon_mesh_problem(model.mesh);
   } catch (const SceneError&) {
     return "";
   }
