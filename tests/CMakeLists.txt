@@ -1,5 +1,10 @@
 include(GoogleTest)
 
+# How long CMake waits for a test binary to list its tests at build time. 60 s is plenty for a
+# normal build; scripts/sanitize raises it, since a sanitizer build on a loaded machine can
+# take longer just to start (OIIO pulls in about 265 shared libraries).
+set(DURER_TEST_DISCOVERY_TIMEOUT 60 CACHE STRING "Seconds gtest_discover_tests waits for --gtest_list_tests")
+
 # One executable per suite, named for the concept it tests; each links only what it needs.
 function(durer_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
@@ -10,7 +15,7 @@ function(durer_test name)
     DURER_BINARY="$<TARGET_FILE:durer>")
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   add_dependencies(${name} durer)
-  gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT ${DURER_TEST_DISCOVERY_TIMEOUT})
 endfunction()
 
 file(GLOB test_sources CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
