@@ -118,13 +118,11 @@ SampledSpectrum SpectralWhittedIntegrator::shade(const Ray& ray, const Hit* foun
     return attenuation * trace(onward, depth, weight, lanes, media, context, holes + 1);
   }
   std::optional<Material> textured;
-  if (stored.textured()) textured.emplace(stored.at(hit.tex_s, hit.tex_t));
-  const Material& m = textured ? *textured : stored;
+  const Material& m = material_at_hit(stored, hit, textured);
   const Vec3 d = normalize(ray.direction);
   const Vec3 to_viewer = -d;
-  const bool entering = dot(d, hit.geometric_normal) < 0;
-  Vec3 n = entering ? hit.shading_normal : -hit.shading_normal;
-  if (dot(n, to_viewer) <= 0) n = entering ? hit.geometric_normal : -hit.geometric_normal;
+  bool entering;
+  const Vec3 n = facing_normal(hit, d, entering);
 
   Rgb local = rgb_.surface_lighting(hit, m, n, to_viewer, ray.time, context);
   if (m.emission != Rgb(0.0f) && (entering || m.two_sided_emission)) local += m.emission;

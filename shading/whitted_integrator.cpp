@@ -236,16 +236,11 @@ Rgb WhittedIntegrator::shade(const Ray& ray, const Hit* found, int depth, const 
     return attenuation * trace(onward, depth, weight, media, context, node, holes + 1);
   }
   std::optional<Material> textured;
-  if (stored.textured()) textured.emplace(stored.at(hit.tex_s, hit.tex_t));
-  const Material& m = textured ? *textured : stored;
+  const Material& m = material_at_hit(stored, hit, textured);
   const Vec3 d = normalize(ray.direction);
   const Vec3 to_viewer = -d;
-  // The ray arrives on the front (the side the geometric normal points to) when entering.
-  const bool entering = dot(d, hit.geometric_normal) < 0;
-  Vec3 n = entering ? hit.shading_normal : -hit.shading_normal;
-  // An interpolated normal may face away from the viewer near silhouettes; fall back to
-  // the geometric one there, which by construction faces the viewer.
-  if (dot(n, to_viewer) <= 0) n = entering ? hit.geometric_normal : -hit.geometric_normal;
+  bool entering;
+  const Vec3 n = facing_normal(hit, d, entering);
   if (node) {
     node->hit = true;
     node->t = hit.t;

@@ -3,6 +3,8 @@
 // reaches, plus mirror reflection and Snell refraction split by the exact Fresnel term.
 #pragma once
 
+#include <optional>
+
 #include "renderer/integrator.h"
 #include "renderer/intersector.h"
 #include "renderer/ray_offset.h"
@@ -78,6 +80,25 @@ class WhittedIntegrator final : public Integrator {
   WhittedOptions options_;
   bool has_holes_ = false;  // some material has an alpha mask or blend
 };
+
+// The material at a hit with its textures applied: `stored` itself when it has none, else
+// evaluated into `scratch` (shared by the RGB and spectral integrators).
+inline const Material& material_at_hit(const Material& stored, const Hit& hit, std::optional<Material>& scratch) {
+  if (!stored.textured()) return stored;
+  scratch.emplace(stored.at(hit.tex_s, hit.tex_t));
+  return *scratch;
+}
+
+// The shading normal on the side unit direction `d` arrives from. `entering`: the ray arrives
+// on the front, the side the geometric normal points to. An interpolated normal may face away
+// from the viewer near silhouettes; the geometric one, which by construction faces the
+// viewer, stands in there.
+inline Vec3 facing_normal(const Hit& hit, const Vec3& d, bool& entering) {
+  entering = dot(d, hit.geometric_normal) < 0;
+  const Vec3 n = entering ? hit.shading_normal : -hit.shading_normal;
+  if (dot(n, d) < 0) return n;
+  return entering ? hit.geometric_normal : -hit.geometric_normal;
+}
 
 // A ray passes at most this many open surfaces (alpha-masked leaves, say); beyond, the next
 // surface counts as solid, which bounds the recursion.
