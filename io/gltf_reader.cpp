@@ -43,7 +43,7 @@ const std::set<std::string>& readable_extensions() {
 const std::set<std::string>& mapped_extensions() {
   static const std::set<std::string> kMapped = {"KHR_lights_punctual", "KHR_materials_transmission",
                                                 "KHR_materials_ior", "KHR_materials_volume", "KHR_materials_dispersion",
-                                                "KHR_mesh_quantization", "KHR_xmp",
+                                                "KHR_materials_emissive_strength", "KHR_mesh_quantization", "KHR_xmp",
                                                 "KHR_xmp_json_ld"};
   return kMapped;
 }
