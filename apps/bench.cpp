@@ -25,6 +25,7 @@
 
 #include "apps/bench_scenes.h"
 #include "io/nff_reader.h"
+#include "io/scene_loader.h"
 #include "renderer/embree/embree_replay.h"
 #include "renderer/intersector.h"
 #include "renderer/recording_intersector.h"
@@ -50,6 +51,7 @@ struct BenchOptions {
   int probe_size = 1024;
   std::vector<std::string> series;  // empty: every series of the ladder
   bool run_ladder = true, run_limit = true, run_probe = true, plot = true;
+  bool run_naive = true;  // false: Embree only, every naive rung extrapolated (or absent)
 };
 
 // ---------------------------------------------------------------------------------------
@@ -288,7 +290,7 @@ std::vector<Rung> run_series(const Series& series, const BenchOptions& opt) {
       const auto embree = measure_embree(scene, settings, rung.embree, embree_times);
       // Run naive only while the budget is predicted to allow it.
       const double predicted_s = naive_slope(rungs) * double(rung.primitives) * double(rung.embree.rays) * 1e-9;
-      if (step.naive_required || (!naive_stopped && predicted_s <= budget_left)) {
+      if (opt.run_naive && (step.naive_required || (!naive_stopped && predicted_s <= budget_left))) {
         rung.naive = measure_naive(scene, settings);
         budget_left -= rung.naive.render_s * rung.naive.renders;
         // As many Embree renders again after naive's, so that both medians span the same
@@ -311,7 +313,7 @@ std::vector<Rung> run_series(const Series& series, const BenchOptions& opt) {
   }
   const double slope = naive_slope(rungs), cpu_slope = naive_slope(rungs, true);
   for (Rung& r : rungs) {
-    if (r.naive.present) continue;
+    if (r.naive.present || slope <= 0) continue;  // nothing measured: nothing to extrapolate
     r.naive.present = r.naive.extrapolated = true;
     r.naive.rays = r.embree.rays;
     r.naive.ns_per_ray = slope * double(r.primitives);
@@ -573,12 +575,12 @@ void write_csv(const std::vector<Rung>& rungs, const fs::path& path) {
          "bytes_per_prim_embree,bytes_per_prim_all,rays,render_s,ns_per_ray,cpu_ns_per_ray\n";
   for (const Rung& r : rungs) {
     const double n = double(r.primitives);
-    out << fmt::format("{},{},{},{},embree,0,{:.6f},{:.6f},{},{},{:.2f},{:.2f},{},{:.6f},{:.2f},{:.2f}\n",
+    out << fmt::format("{},\"{}\",{},{},embree,0,{:.6f},{:.6f},{},{},{:.2f},{:.2f},{},{:.6f},{:.2f},{:.2f}\n",
                        r.series, r.label, r.primitives, r.bvh, r.embree.build_s, r.embree.build_cpu_s,
                        r.embree.embree_bytes, r.embree.embree_peak_bytes,
                        double(r.embree.embree_bytes) / n, double(r.embree.embree_bytes + r.scene_bytes) / n,
                        r.embree.rays, r.embree.render_s, r.embree.ns_per_ray, r.embree.cpu_ns_per_ray);
-    out << fmt::format("{},{},{},{},naive,{},0,0,0,0,0,{:.2f},{},{:.6f},{:.2f},{:.2f}\n", r.series, r.label,
+    out << fmt::format("{},\"{}\",{},{},naive,{},0,0,0,0,0,{:.2f},{},{:.6f},{:.2f},{:.2f}\n", r.series, r.label,
                        r.primitives, r.bvh, r.naive.extrapolated ? 1 : 0, double(r.scene_bytes) / n, r.naive.rays,
                        r.naive.render_s, r.naive.ns_per_ray, r.naive.cpu_ns_per_ray);
   }
@@ -595,7 +597,7 @@ json targets_and_figures(const std::vector<Rung>& rungs, const json& report) {
   for (const char* series : {"sphere-mesh", "height-field"})
     for (auto [n, goal] : {std::pair<size_t, double>{4096, 300}, {65536, 3000}}) {
       const Rung* r = find_rung(rungs, series, n);
-      if (!r) continue;
+      if (!r || !r->naive.present) continue;
       const double ratio = r->naive.ns_per_ray / r->embree.ns_per_ray;
       const double ratio_cpu = r->naive.cpu_ns_per_ray / r->embree.cpu_ns_per_ray;
       target(fmt::format("Embree/naive speed-up in the renderer, {} of {} triangles{}", series, fmt_count(n),
@@ -744,12 +746,14 @@ int run(const BenchOptions& opt) {
     json limits = json::array();
     {
       const std::string path = limit_scene_path(opt);
-      Scene balls = read_nff_file(path);
-      balls.finalize();
-      limits.push_back(measure_limit(balls, fs::path(path).filename().string(), opt));
+      Scene scene = load_scene(path);  // .nff, .json, glTF or a mesh
+      scene.finalize();
+      limits.push_back(measure_limit(scene, fs::path(path).filename().string(), opt));
     }
-    // The same on triangles, where Embree's own intersection is fast and the rest shows.
+    // The same on triangles, where Embree's own intersection is fast and the rest shows:
+    // the height field, and the UV sphere of the 4 k rung where the Embree/naive target is.
     limits.push_back(measure_limit(height_field(65536), "height field of 65,536 triangles", opt));
+    limits.push_back(measure_limit(uv_sphere(4096), "UV sphere of 4,096 triangles", opt));
     report["limits"] = limits;
   }
   if (opt.run_probe) {
@@ -772,7 +776,7 @@ int main(int argc, char** argv) {
   using namespace durer::bench;
   BenchOptions opt;
   int memory_probe = 0;
-  bool no_ladder = false, no_limit = false, no_probe = false, no_plot = false;
+  bool no_ladder = false, no_naive = false, no_limit = false, no_probe = false, no_plot = false;
   CLI::App app{"durer-bench: Embree against the naive backend, from 10 to 10^7 primitives"};
   app.add_option("--out", opt.out_dir, "Folder for bench.csv, bench.json and the chart (default bench-results)");
   app.add_flag("--quick", opt.quick, "A small ladder, the limit at 256^2 and the memory probe at level 4");
@@ -788,6 +792,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-ladder", no_ladder, "Skip the ladder");
   app.add_option("--series", opt.series,
                  "Ladder series to run: sphere-mesh, height-field, sphereflake, sphereflake-mesh (default all)");
+  app.add_flag("--no-naive", no_naive, "Ladder with Embree alone (build, memory and time per ray; no naive column)");
   app.add_flag("--no-limit", no_limit, "Skip the renderer/bare-Embree comparison");
   app.add_flag("--no-probe", no_probe, "Skip the memory probe");
   app.add_flag("--no-plot", no_plot, "Do not call scripts/plot_bench.py");
@@ -807,6 +812,7 @@ int main(int argc, char** argv) {
     }
     opt.run_ladder = !no_ladder;
     opt.run_limit = !no_limit;
+    opt.run_naive = !no_naive;
     opt.run_probe = !no_probe;
     opt.plot = !no_plot;
     return run(opt);

@@ -19,18 +19,6 @@
 
 namespace durer {
 
-CameraSample uniform_camera_sample(const RenderSettings& settings, int x, int y, int index, int count, bool moving,
-                                   Pcg32& rng) {
-  CameraSample c;
-  float dx, dy;
-  pattern_sample(settings.pixel_pattern, index, count, rng, dx, dy);
-  c.film_x = float(x) + dx;
-  c.film_y = float(y) + dy;
-  pattern_sample(SamplePattern::Stratified, index, count, rng, c.lens_u, c.lens_v);
-  if (moving) c.time = (float(index) + rng.next_float()) / float(count);  // stratified over the shutter
-  return c;
-}
-
 namespace {
 
 // Reports progress from its own thread, so workers never wait on the terminal.
@@ -101,7 +89,11 @@ struct TileBuffer {
     x0 = ax0, y0 = ay0, w = ax1 - ax0, h = ay1 - ay0;
     sum.assign(size_t(w) * h * 4, 0);
   }
-  static int64_t fixed(double v) { return int64_t(std::llround(std::clamp(v, -kLimit, kLimit) * kScale)); }
+  // Rounded half away from zero, as llround, but inline: this runs four times per sample.
+  static int64_t fixed(double v) {
+    const double scaled = std::clamp(v, -kLimit, kLimit) * kScale;
+    return int64_t(scaled + (scaled < 0 ? -0.5 : 0.5));
+  }
   void add(int px, int py, const Rgb& value, float wgt) {
     const int lx = px - x0, ly = py - y0;
     if (lx < 0 || ly < 0 || lx >= w || ly >= h) return;
@@ -129,6 +121,14 @@ struct TileBuffer {
     }
   }
 };
+
+// A pixel's value from its fixed-point sums (r, g, b, weight): the weighted mean, black
+// where no sample landed.
+Rgb resolve(const int64_t* p) {
+  if (p[3] <= 0) return Rgb(0.0f);
+  const double w = double(p[3]);
+  return Rgb(float(double(p[0]) / w), float(double(p[1]) / w), float(double(p[2]) / w));
+}
 
 struct SampleCounts {
   RayCounters rays;
@@ -260,18 +260,22 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
       if (settings.pixel_sampling == PixelSampling::Uniform) {
         // Samples go outer and pixels inner, so that each 4x4 block of camera rays can be
         // traced as one packet; every pixel still adds its samples in index order.
+        // The packet's arrays are built once per tile: every entry is overwritten before use.
+        Ray rays[Intersector::kPacketSize];
+        SampleContext contexts[Intersector::kPacketSize];
+        CameraSample samples[Intersector::kPacketSize];
+        bool valid[Intersector::kPacketSize];
+        int pixel_x[Intersector::kPacketSize], pixel_y[Intersector::kPacketSize];
+        Hit hits[Intersector::kPacketSize];
+        bool found[Intersector::kPacketSize];
         for (int s = 0; s < spp; ++s) {
           for (int by = y0; by < y1; by += 4) {
             for (int bx = x0; bx < x1; bx += 4) {
-              Ray rays[Intersector::kPacketSize];
-              SampleContext contexts[Intersector::kPacketSize];
-              CameraSample samples[Intersector::kPacketSize];
-              bool valid[Intersector::kPacketSize];
-              int pixel_x[Intersector::kPacketSize], pixel_y[Intersector::kPacketSize];
               int count = 0;
               for (int y = by; y < std::min(by + 4, y1); ++y) {
                 for (int x = bx; x < std::min(bx + 4, x1); ++x) {
                   SampleContext& context = contexts[count];
+                  context.counters = RayCounters{};
                   context.rng = Pcg32::for_sample(settings.seed, uint64_t(y) * width + x, uint64_t(s));
                   const CameraSample c = uniform_camera_sample(settings, x, y, s, spp, moving, context.rng);
                   samples[count] = c;
@@ -286,8 +290,6 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
                   ++count;
                 }
               }
-              Hit hits[Intersector::kPacketSize];
-              bool found[Intersector::kPacketSize];
               if (settings.packet_primary_rays) intersector.intersect_packet(rays, count, hits, found);
               for (int i = 0; i < count; ++i) {
                 SampleContext& context = contexts[i];
@@ -343,6 +345,14 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
             }
           }
       }
+      if (margin == 0) {
+        // A box filter keeps each sample in its own pixel, so tiles do not overlap: the tile
+        // resolves its pixels itself, in parallel, and no serial merge is needed.
+        for (int ly = 0; ly < buffer.h; ++ly)
+          for (int lx = 0; lx < buffer.w; ++lx)
+            film.at(buffer.x0 + lx, buffer.y0 + ly) = resolve(&buffer.sum[(size_t(ly) * buffer.w + lx) * 4]);
+        std::vector<int64_t>().swap(buffer.sum);
+      }
       RayCounters& tile_counters = counts.rays;
       samples_done += counts.camera_samples;
       pixels_done += uint64_t(x1 - x0) * (y1 - y0);
@@ -351,19 +361,17 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
       totals += tile_counters;
     });
   }
-  // Merge the tiles (integer sums: the order does not matter) and normalise by the weights.
-  std::vector<int64_t> sums(size_t(width) * height * 4, 0);
-  for (const TileBuffer& b : buffers)
-    for (int ly = 0; ly < b.h; ++ly)
-      for (int lx = 0; lx < b.w; ++lx) {
-        const size_t i = (size_t(b.y0 + ly) * width + (b.x0 + lx)) * 4, li = (size_t(ly) * b.w + lx) * 4;
-        for (int c = 0; c < 4; ++c) sums[i + c] += b.sum[li + c];
-      }
-  for (size_t i = 0; i < film.pixels().size(); ++i) {
-    const int64_t* p = &sums[4 * i];
-    film.pixels()[i] = p[3] > 0 ? Rgb(float(double(p[0]) / double(p[3])), float(double(p[1]) / double(p[3])),
-                                      float(double(p[2]) / double(p[3])))
-                                : Rgb(0.0f);
+  if (margin > 0) {
+    // Wider filters: merge the overlapping tiles (integer sums: the order does not matter)
+    // and normalise by the weights.
+    std::vector<int64_t> sums(size_t(width) * height * 4, 0);
+    for (const TileBuffer& b : buffers)
+      for (int ly = 0; ly < b.h; ++ly)
+        for (int lx = 0; lx < b.w; ++lx) {
+          const size_t i = (size_t(b.y0 + ly) * width + (b.x0 + lx)) * 4, li = (size_t(ly) * b.w + lx) * 4;
+          for (int c = 0; c < 4; ++c) sums[i + c] += b.sum[li + c];
+        }
+    for (size_t i = 0; i < film.pixels().size(); ++i) film.pixels()[i] = resolve(&sums[4 * i]);
   }
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   stats.camera_samples = samples_done.load();

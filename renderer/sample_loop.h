@@ -9,6 +9,7 @@
 #include "renderer/film.h"
 #include "renderer/integrator.h"
 #include "renderer/render_settings.h"
+#include "renderer/sampling.h"
 
 namespace durer {
 
@@ -32,8 +33,19 @@ struct CameraSample {
 // Sample `index` of the `count` uniform samples of pixel (x, y), drawing from `rng` (the
 // sample's own stream): position by the pixel pattern (one sample: the centre, unless
 // random), lens by a stratified pattern, time uniform when the scene moves.
-CameraSample uniform_camera_sample(const RenderSettings& settings, int x, int y, int index, int count, bool moving,
-                                   Pcg32& rng);
+// Inline: it runs once per camera sample, and a call returning the struct through memory
+// stalled the loop on the store-to-load forward of its result.
+inline CameraSample uniform_camera_sample(const RenderSettings& settings, int x, int y, int index, int count,
+                                          bool moving, Pcg32& rng) {
+  CameraSample c;
+  float dx, dy;
+  pattern_sample(settings.pixel_pattern, index, count, rng, dx, dy);
+  c.film_x = float(x) + dx;
+  c.film_y = float(y) + dy;
+  pattern_sample(SamplePattern::Stratified, index, count, rng, c.lens_u, c.lens_v);
+  if (moving) c.time = (float(index) + rng.next_float()) / float(count);  // stratified over the shutter
+  return c;
+}
 
 // Called from a reporting thread a few times a second while the render runs.
 using ProgressCallback = std::function<void(double fraction_done, uint64_t rays_so_far, double elapsed_seconds)>;

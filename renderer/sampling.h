@@ -59,6 +59,15 @@ enum class SamplePattern {
   Stratified,  // one jittered sample per grid cell
 };
 
+// k = ceil(sqrt(n)), the side of the smallest square grid with n cells; in integers after
+// a float estimate (exact for any sample count), since it is evaluated for every sample.
+inline int grid_size(int n) {
+  int k = int(std::sqrt(float(n)));
+  while (k * k < n) ++k;
+  while (k > 1 && (k - 1) * (k - 1) >= n) --k;
+  return k;
+}
+
 // Sample `index` of `count` of the pattern, drawing jitter from `rng`. Non-square counts
 // use the k x k grid with k = ceil(sqrt(count)) and its first `count` cells in a
 // scrambled order, so they still spread over the square.
@@ -72,7 +81,7 @@ inline void pattern_sample(SamplePattern pattern, int index, int count, Pcg32& r
     }
     return;
   }
-  int k = int(std::ceil(std::sqrt(double(count))));
+  const int k = grid_size(count);
   int cell = index;
   if (k * k != count) cell = int((uint64_t(index) * 2654435761u) % uint64_t(k * k));  // spread over cells
   const int cx = cell % k, cy = cell / k;

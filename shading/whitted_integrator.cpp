@@ -22,8 +22,9 @@ bool WhittedIntegrator::passes_through(const Material& m, const Hit& hit, Sample
   return c <= 0.0f || context.rng.next_float() >= c;
 }
 
-bool WhittedIntegrator::shadow_blocked(Ray shadow, SampleContext& context) const {
-  if (!has_holes_) return intersector_.occluded(shadow);
+bool WhittedIntegrator::shadow_blocked(const Ray& ray, SampleContext& context) const {
+  if (!has_holes_) return intersector_.occluded(ray);
+  Ray shadow = ray;
   // Towards a point (t_max finite) or along a direction without end (directional lights).
   const bool bounded = std::isfinite(shadow.t_max);
   const Vec3 target = bounded ? shadow.origin + shadow.direction * shadow.t_max : Vec3(0.0f);
@@ -135,7 +136,7 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
     int8_t known[kMaxSamples];  // -1 untested, 0 blocked, 1 visible
     std::fill(known, known + count, int8_t(-1));
     bool decided = false, decided_visible = false;
-    const int k = int(std::ceil(std::sqrt(double(count))));
+    const int k = grid_size(count);
     if (options_.adaptive_penumbra && count >= 8 && k * k == count) {
       const int corners[4] = {0, k - 1, k * (k - 1), k * k - 1};
       int seen = 0, tested = 0;
@@ -235,8 +236,18 @@ Rgb WhittedIntegrator::shade(const Ray& ray, const Hit* found, int depth, const 
     const Ray onward = spawn_ray(hit, ray.direction, ray.time, options_.ray_offset);
     return attenuation * trace(onward, depth, weight, media, context, node, holes + 1);
   }
-  std::optional<Material> textured;
-  const Material& m = material_at_hit(stored, hit, textured);
+  if (stored.textured()) {
+    // Only textured hits build a material of their own: an untextured one (the common case)
+    // is shaded from the scene's record without constructing or copying anything.
+    const Material textured = stored.at(hit.tex_s, hit.tex_t);
+    return shade_surface(ray, hit, textured, depth, weight, attenuation, media, context, node);
+  }
+  return shade_surface(ray, hit, stored, depth, weight, attenuation, media, context, node);
+}
+
+Rgb WhittedIntegrator::shade_surface(const Ray& ray, const Hit& hit, const Material& m, int depth, const Rgb& weight,
+                                     const Rgb& attenuation, const MediumStack& media, SampleContext& context,
+                                     RayTreeNode* node) const {
   const Vec3 d = normalize(ray.direction);
   const Vec3 to_viewer = -d;
   bool entering;

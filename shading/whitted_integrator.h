@@ -52,7 +52,7 @@ class WhittedIntegrator final : public Integrator {
                        SampleContext& context) const;
   // Whether a shadow ray is stopped before its end. Surfaces with holes (alpha masks) let
   // it through where they are open; a scene without them pays one occluded() call.
-  bool shadow_blocked(Ray shadow, SampleContext& context) const;
+  bool shadow_blocked(const Ray& shadow, SampleContext& context) const;
   // Whether a ray that hit a surface with holes goes on through it (alpha mask or blend).
   static bool passes_through(const Material& m, const Hit& hit, SampleContext& context);
 
@@ -64,6 +64,12 @@ class WhittedIntegrator final : public Integrator {
             RayTreeNode* node, int holes = 0) const;
   Rgb shade(const Ray& ray, const Hit* hit, int depth, const Rgb& weight, const MediumStack& media,
             SampleContext& context, RayTreeNode* node, int holes = 0) const;
+  // The rest of shade() once the hit's material `m` is known (textures applied): local
+  // lighting, then the reflected and refracted branches. `weight` already includes the
+  // segment's `attenuation`, which the result is multiplied by.
+  Rgb shade_surface(const Ray& ray, const Hit& hit, const Material& m, int depth, const Rgb& weight,
+                    const Rgb& attenuation, const MediumStack& media, SampleContext& context,
+                    RayTreeNode* node) const;
   // The mean radiance of `count` rays drawn stratified from the cos^n lobe (n = `exponent`)
   // about `axis`: glossy reflection and rough transmission. Directions on the wrong side of
   // the surface (dot with `side` <= 0) carry nothing but count in the mean.
