@@ -49,7 +49,7 @@ struct SettingOverrides {
   bool no_packets = false;
   AccelChoice accel;
   // Distribution ray tracing.
-  std::optional<std::string> pixel_sampling, pixel_pattern, light_sampling, filter, spectral;
+  std::optional<std::string> pixel_sampling, pixel_pattern, light_sampling, filter, spectral, variance_criterion;
   bool adaptive_penumbra = false;
   std::optional<int> light_samples;
   std::optional<double> contrast_threshold, variance_threshold;
@@ -96,19 +96,25 @@ struct SettingOverrides {
                    "Anti-aliasing: uniform (default: --spp samples laid out by --pixel-pattern), adaptive-contrast "
                    "(Whitted: sample the pixel corners, subdivide where they differ by more than "
                    "--contrast-threshold, up to --contrast-max-depth), adaptive-variance (batches of "
-                   "--variance-min-samples until the standard error is under --variance-threshold times the mean; "
-                   "--spp is the cap)")
+                   "--variance-min-samples until the pixel meets --variance-criterion; --spp is the cap)")
         ->check(CLI::IsMember(std::vector<std::string>{"uniform", "adaptive-contrast", "adaptive-variance"}));
     app.add_option("--pixel-pattern", pixel_pattern,
                    "Where uniform samples lie in the pixel: regular (grid centres), random, stratified (default: "
-                   "jittered grid)")
-        ->check(CLI::IsMember(std::vector<std::string>{"regular", "random", "stratified"}));
+                   "jittered grid) or sobol (the (0,2)-sequence scrambled per pixel: stratified for any --spp)")
+        ->check(CLI::IsMember(std::vector<std::string>{"regular", "random", "stratified", "sobol"}));
     app.add_option("--contrast-threshold", contrast_threshold,
                    "adaptive-contrast: largest RGB difference between corners left unsplit (default 0.05)");
     app.add_option("--contrast-max-depth", contrast_max_depth,
                    "adaptive-contrast: deepest subdivision, 4^depth cells per pixel (default 3)");
+    app.add_option("--variance-criterion", variance_criterion,
+                   "adaptive-variance: when a pixel stops: neyman (default: when sigma / n < --variance-threshold, "
+                   "sigma the standard deviation of its samples' luminance, so that each pixel takes samples in "
+                   "proportion to its noise, which minimises the image's mean squared error) or relative (when "
+                   "the standard error < --variance-threshold times (mean + 0.01))")
+        ->check(CLI::IsMember(std::vector<std::string>{"neyman", "relative"}));
     app.add_option("--variance-threshold", variance_threshold,
-                   "adaptive-variance: target standard error relative to the pixel's mean (default 0.01)");
+                   "adaptive-variance: the criterion's threshold (default 0.005; about 0.001-0.01 for neyman, "
+                   "0.01-0.2 for relative)");
     app.add_option("--variance-min-samples", variance_min_samples, "adaptive-variance: samples per batch (default 4)");
     app.add_option("--filter", filter, "Reconstruction filter: box (default) or gaussian (radius 1.5 px, sigma 0.5)")
         ->check(CLI::IsMember(std::vector<std::string>{"box", "gaussian"}));
@@ -177,6 +183,7 @@ struct SettingOverrides {
     if (light_samples) s.light_samples = *light_samples;
     if (contrast_threshold) s.contrast_threshold = float(*contrast_threshold);
     if (variance_threshold) s.variance_threshold = float(*variance_threshold);
+    if (variance_criterion) parse_variance_criterion(*variance_criterion, s.variance_criterion);
     if (contrast_max_depth) s.contrast_max_depth = *contrast_max_depth;
     if (variance_min_samples) s.variance_min_samples = *variance_min_samples;
     if (s.contrast_max_depth < 0 || s.contrast_max_depth > 8)
@@ -268,6 +275,9 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
   meta.strings["durer:threads"] = std::to_string(threads.thread_count());
   meta.strings["durer:pixel_sampling"] = pixel_sampling_name(s.pixel_sampling);
   meta.strings["durer:pixel_pattern"] = sample_pattern_name(s.pixel_pattern);
+  if (s.pixel_sampling == PixelSampling::AdaptiveVariance)
+    meta.strings["durer:variance_criterion"] =
+        fmt::format("{} {}", variance_criterion_name(s.variance_criterion), s.variance_threshold);
   meta.strings["durer:light_sampling"] = sample_pattern_name(s.light_pattern);
   meta.strings["durer:adaptive_penumbra"] = s.adaptive_penumbra ? "on" : "off";
   if (s.light_samples > 0) meta.strings["durer:light_samples"] = std::to_string(s.light_samples);

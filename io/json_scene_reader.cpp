@@ -270,8 +270,11 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
       if (!name.empty() && !parse(name, field)) r.fail(key, "unknown value '" + name + "' (" + allowed + ")");
     };
     choice("pixel_sampling", parse_pixel_sampling, rs.pixel_sampling, "uniform, adaptive-contrast, adaptive-variance");
-    choice("pixel_pattern", parse_sample_pattern, rs.pixel_pattern, "regular, random, stratified");
+    choice("pixel_pattern", parse_sample_pattern, rs.pixel_pattern, "regular, random, stratified, sobol");
     choice("light_sampling", parse_sample_pattern, rs.light_pattern, "regular, random, stratified");
+    if (rs.light_pattern == SamplePattern::Sobol)
+      r.fail("light_sampling", "sobol is a pixel pattern; lights take regular, random or stratified");
+    choice("variance_criterion", parse_variance_criterion, rs.variance_criterion, "neyman, relative");
     choice("filter", parse_reconstruction_filter, rs.filter, "box, gaussian");
     choice("spectral", parse_spectral_mode, rs.spectral, "auto, on, off");
     rs.adaptive_penumbra = r.boolean(s, "adaptive_penumbra", rs.adaptive_penumbra);

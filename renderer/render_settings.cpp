@@ -6,6 +6,7 @@ bool parse_sample_pattern(const std::string& name, SamplePattern& out) {
   if (name == "regular") out = SamplePattern::Regular;
   else if (name == "random") out = SamplePattern::Random;
   else if (name == "stratified") out = SamplePattern::Stratified;
+  else if (name == "sobol") out = SamplePattern::Sobol;
   else return false;
   return true;
 }
@@ -23,6 +24,17 @@ bool parse_reconstruction_filter(const std::string& name, ReconstructionFilter& 
   else if (name == "gaussian") out = ReconstructionFilter::Gaussian;
   else return false;
   return true;
+}
+
+bool parse_variance_criterion(const std::string& name, VarianceCriterion& out) {
+  if (name == "neyman") out = VarianceCriterion::Neyman;
+  else if (name == "relative") out = VarianceCriterion::Relative;
+  else return false;
+  return true;
+}
+
+const char* variance_criterion_name(VarianceCriterion c) {
+  return c == VarianceCriterion::Neyman ? "neyman" : "relative";
 }
 
 bool parse_spectral_mode(const std::string& name, SpectralMode& out) {
@@ -47,6 +59,7 @@ const char* sample_pattern_name(SamplePattern p) {
     case SamplePattern::Regular: return "regular";
     case SamplePattern::Random: return "random";
     case SamplePattern::Stratified: return "stratified";
+    case SamplePattern::Sobol: return "sobol";
   }
   return "?";
 }

@@ -21,6 +21,12 @@ enum class SpectralMode {
   Off,   // RGB even for dispersive glass (each renders at its index at the d line)
 };
 
+// When adaptive-variance sampling stops taking samples in a pixel (sample_loop.cpp).
+enum class VarianceCriterion {
+  Neyman,    // sigma / n < threshold: samples in proportion to the pixel's noise (least image MSE)
+  Relative,  // standard error < threshold * (mean + 0.01)
+};
+
 enum class ReconstructionFilter {
   Box,       // each sample counts for its own pixel only
   Gaussian,  // radius 1.5 pixels, standard deviation 0.5 pixel, truncated and renormalised
@@ -46,7 +52,8 @@ struct RenderSettings {
   SamplePattern pixel_pattern = SamplePattern::Stratified;  // one sample: the centre, unless Random
   float contrast_threshold = 0.05f;  // AdaptiveContrast: subdivide where corners differ more (max RGB)
   int contrast_max_depth = 3;        // AdaptiveContrast: at most 4^depth cells per pixel
-  float variance_threshold = 0.01f;  // AdaptiveVariance: stop when std error < this * (mean + 0.01)
+  VarianceCriterion variance_criterion = VarianceCriterion::Neyman;  // AdaptiveVariance: when to stop
+  float variance_threshold = 0.005f;  // AdaptiveVariance: the criterion's threshold
   int variance_min_samples = 4;      // AdaptiveVariance: first batch; samples_per_pixel is the cap
   ReconstructionFilter filter = ReconstructionFilter::Box;
 
@@ -66,9 +73,11 @@ struct RenderSettings {
 namespace durer {
 
 // Names of the enumerations, as the scene format and the command line spell them.
-bool parse_sample_pattern(const std::string& name, SamplePattern& out);     // regular|random|stratified
+bool parse_sample_pattern(const std::string& name, SamplePattern& out);     // regular|random|stratified|sobol
 bool parse_pixel_sampling(const std::string& name, PixelSampling& out);     // uniform|adaptive-contrast|adaptive-variance
 bool parse_reconstruction_filter(const std::string& name, ReconstructionFilter& out);  // box|gaussian
+bool parse_variance_criterion(const std::string& name, VarianceCriterion& out);  // neyman|relative
+const char* variance_criterion_name(VarianceCriterion c);
 bool parse_spectral_mode(const std::string& name, SpectralMode& out);       // auto|on|off
 const char* spectral_mode_name(SpectralMode m);
 const char* sample_pattern_name(SamplePattern p);

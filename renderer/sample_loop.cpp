@@ -174,6 +174,20 @@ class CameraSampleTracer {
 
 float max_difference(const Rgb& a, const Rgb& b) { return max_abs_component(a - b); }
 
+// Whether a pixel of n samples with luminance mean `mean` and sample variance `variance` has
+// enough of them.
+//  Neyman: sigma / n < threshold, which ends with n proportional to the pixel's standard
+//    deviation sigma: Neyman's optimal allocation over strata (J. Neyman, "On the Two
+//    Different Aspects of the Representative Method", JRSS 1934), here over pixels, which
+//    for a given number of samples minimises the image's summed squared error (its MSE).
+//  Relative: standard error sigma / sqrt(n) < threshold * (mean + 0.01), a relative error
+//    that spends samples in dark pixels.
+bool variance_converged(VarianceCriterion criterion, float threshold, double mean, double variance, int n) {
+  const double sigma = std::sqrt(variance);
+  if (criterion == VarianceCriterion::Neyman) return sigma / n < threshold;
+  return sigma / std::sqrt(double(n)) < threshold * (mean + 0.01);
+}
+
 // Whitted's adaptive supersampling (Whitted 1980, §4): sample the corners of a square of the
 // pixel; where any two differ by more than the threshold, split it into four and sample the
 // new corners, down to max_depth. Each corner sample stands for a quarter of its square's
@@ -316,21 +330,23 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
             pixel.run([&](float fx, float fy, const Rgb& v, float w) { buffer.splat(filter, x, y, fx, fy, v, w); });
           }
       } else {
-        // Variance-based: batches of samples until the standard error of the pixel's mean
-        // luminance falls below threshold * (mean + 0.01), or the sample cap is reached.
+        // Variance-based: batches of samples until the pixel's error estimate (from the
+        // sample variance of its luminance) meets the criterion, or the sample cap is reached.
         const int batch = std::max(2, settings.variance_min_samples);
         const int cap = std::max(batch, spp);
         for (int y = y0; y < y1; ++y)
           for (int x = x0; x < x1; ++x) {
             const uint64_t pixel = uint64_t(y) * width + x;
+            // Positions from the pixel's (0,2)-sequence: stratified at every sample count,
+            // wherever the pixel stops.
+            const uint64_t scramble = pixel_scramble(settings.seed, pixel);
             double sum = 0, sum2 = 0;
             int n = 0;
             while (n < cap) {
               const int stop = std::min(cap, n + batch);
               for (; n < stop; ++n) {
-                Pcg32 position = Pcg32::for_sample(settings.seed ^ 0x5bd1e995ull, pixel, uint64_t(n));
                 float dx, dy;
-                pattern_sample(SamplePattern::Stratified, n % batch, batch, position, dx, dy);
+                sobol_02(uint32_t(n), scramble, dx, dy);
                 Rgb v;
                 const bool finite = tracer.trace(pixel, uint64_t(n), float(x) + dx, float(y) + dy, v);
                 if (!finite) continue;
@@ -341,7 +357,7 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
               }
               const double mean = sum / n;
               const double variance = std::max(0.0, sum2 / n - mean * mean) * n / std::max(1, n - 1);
-              if (std::sqrt(variance / n) < settings.variance_threshold * (mean + 0.01)) break;
+              if (variance_converged(settings.variance_criterion, settings.variance_threshold, mean, variance, n)) break;
             }
           }
       }

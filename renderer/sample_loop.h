@@ -39,7 +39,10 @@ inline CameraSample uniform_camera_sample(const RenderSettings& settings, int x,
                                           bool moving, Pcg32& rng) {
   CameraSample c;
   float dx, dy;
-  pattern_sample(settings.pixel_pattern, index, count, rng, dx, dy);
+  if (settings.pixel_pattern == SamplePattern::Sobol)
+    sobol_02(uint32_t(index), pixel_scramble(settings.seed, uint64_t(y) * uint64_t(settings.width) + uint64_t(x)), dx, dy);
+  else
+    pattern_sample(settings.pixel_pattern, index, count, rng, dx, dy);
   c.film_x = float(x) + dx;
   c.film_y = float(y) + dy;
   pattern_sample(SamplePattern::Stratified, index, count, rng, c.lens_u, c.lens_v);

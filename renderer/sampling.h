@@ -57,7 +57,36 @@ enum class SamplePattern {
   Regular,     // centres of a k x k grid (k = ceil(sqrt N)): no noise, but aliasing and banding
   Random,      // independent uniform samples
   Stratified,  // one jittered sample per grid cell
+  Sobol,       // pixels only: the (0,2)-sequence, scrambled per pixel; every prefix is stratified
 };
+
+// The first two dimensions of Sobol's sequence, a (0,2)-sequence in base 2 (Sobol' 1967; as
+// in Kollig & Keller, "Efficient Multidimensional Sampling", 2002): the first 2^m points
+// put one point in each of the 2^m elementary intervals of every shape (2^m x 1, ...,
+// 1 x 2^m), so a pixel's samples are stratified however many of them an adaptive sampler
+// takes. The first dimension is the van der Corput radical inverse; the second has the
+// direction numbers v_1 = 1/2, v_k = v_(k-1) xor v_(k-1)/2. A random digital shift (xor
+// with `scramble`, one per pixel) keeps the net property and decorrelates the pixels.
+inline void sobol_02(uint32_t index, uint64_t scramble, float& u1, float& u2) {
+  uint32_t x = index;
+  x = (x << 16) | (x >> 16);
+  x = ((x & 0x00ff00ffu) << 8) | ((x & 0xff00ff00u) >> 8);
+  x = ((x & 0x0f0f0f0fu) << 4) | ((x & 0xf0f0f0f0u) >> 4);
+  x = ((x & 0x33333333u) << 2) | ((x & 0xccccccccu) >> 2);
+  x = ((x & 0x55555555u) << 1) | ((x & 0xaaaaaaaau) >> 1);
+  uint32_t y = 0;
+  for (uint32_t v = 1u << 31; index != 0; index >>= 1, v ^= v >> 1)
+    if (index & 1u) y ^= v;
+  x ^= uint32_t(scramble);
+  y ^= uint32_t(scramble >> 32);
+  u1 = float(x >> 8) * (1.0f / 16777216.0f);  // 24 bits: never 1
+  u2 = float(y >> 8) * (1.0f / 16777216.0f);
+}
+
+// The digital shift of one pixel's Sobol' points: a pure function of (seed, pixel).
+inline uint64_t pixel_scramble(uint64_t seed, uint64_t pixel) {
+  return mix64(mix64(seed ^ 0x243f6a8885a308d3ull) ^ (pixel + 0x13198a2e03707344ull));
+}
 
 // k = ceil(sqrt(n)), the side of the smallest square grid with n cells; in integers after
 // a float estimate (exact for any sample count), since it is evaluated for every sample.
@@ -72,6 +101,9 @@ inline int grid_size(int n) {
 // use the k x k grid with k = ceil(sqrt(count)) and its first `count` cells in a
 // scrambled order, so they still spread over the square.
 inline void pattern_sample(SamplePattern pattern, int index, int count, Pcg32& rng, float& u1, float& u2) {
+  // Sobol needs one scramble for all the samples of a set, which a pixel has (see
+  // uniform_camera_sample) and this per-sample call does not: here it is stratified.
+  if (pattern == SamplePattern::Sobol) pattern = SamplePattern::Stratified;
   if (pattern == SamplePattern::Random || count == 1) {
     if (pattern == SamplePattern::Regular) {
       u1 = u2 = 0.5f;

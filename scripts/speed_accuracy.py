@@ -41,10 +41,16 @@ def pixel_strategies():
         # Whitted's corner subdivision: the budget is the contrast threshold (depth 3 = up to 64 cells).
         ("pixels", "adaptive-contrast", [0.2, 0.1, 0.05, 0.02],
          lambda b: ["--pixel-sampling", "adaptive-contrast", "--contrast-threshold", str(b), "--contrast-max-depth", "3"]),
+        # The (0,2)-sequence: stratified at every count (the positions adaptive-variance uses).
+        ("pixels", "sobol", spp, lambda b: ["--pixel-sampling", "uniform", "--pixel-pattern", "sobol", "--spp", str(b)]),
         # Batches of 4 until the standard error is under the threshold times the mean; cap 64 spp.
-        ("pixels", "adaptive-variance", [0.2, 0.1, 0.05, 0.02],
-         lambda b: ["--pixel-sampling", "adaptive-variance", "--variance-threshold", str(b),
-                    "--variance-min-samples", "4", "--spp", "64"]),
+        ("pixels", "adaptive-variance (relative)", [0.2, 0.1, 0.05, 0.02],
+         lambda b: ["--pixel-sampling", "adaptive-variance", "--variance-criterion", "relative",
+                    "--variance-threshold", str(b), "--variance-min-samples", "4", "--spp", "64"]),
+        # Batches of 4 until sigma / n is under the threshold (Neyman allocation); cap 256 spp.
+        ("pixels", "adaptive-variance (neyman)", [0.02, 0.01, 0.005, 0.002, 0.001],
+         lambda b: ["--pixel-sampling", "adaptive-variance", "--variance-criterion", "neyman",
+                    "--variance-threshold", str(b), "--variance-min-samples", "4", "--spp", "256"]),
     ]
 
 
@@ -130,7 +136,34 @@ def main():
             w.writerows(rows)
     with open(args.csv) as f:
         rows = list(csv.DictReader(f))
+    equal_error_ratios(rows)
     plot(rows, args.chart)
+
+
+def equal_error_ratios(rows, baseline="stratified"):
+    """Issue 5's target: the time each adaptive point takes over the time the baseline takes to
+    reach the same RMSE, the baseline's curve interpolated log-log between its measured points
+    (points outside its range are not compared)."""
+    import math
+    base = sorted(((float(r["rmse"]), float(r["cpu_s_median"])) for r in rows
+                   if r["family"] == "pixels" and r["strategy"] == baseline), reverse=True)
+    best = None
+    for r in rows:
+        if r["family"] != "pixels" or not r["strategy"].startswith("adaptive"):
+            continue
+        e, t = float(r["rmse"]), float(r["cpu_s_median"])
+        for (e0, t0), (e1, t1) in zip(base, base[1:]):
+            if e1 <= e <= e0:
+                f = math.log(e / e0) / math.log(e1 / e0)
+                t_base = math.exp(math.log(t0) + f * (math.log(t1) - math.log(t0)))
+                ratio = t / t_base
+                print(f"{r['strategy']} {r['budget']}: RMSE {e:.4g} in {t:.3g} CPU s; {baseline} needs "
+                      f"{t_base:.3g} s: {ratio:.2f}x its time")
+                if best is None or ratio < best[0]:
+                    best = (ratio, r["strategy"], r["budget"])
+                break
+    if best:
+        print(f"best: {best[1]} {best[2]} at {best[0]:.2f}x {baseline}'s time for the same RMSE (target <= 0.5x)")
 
 
 def measure(args):

@@ -294,6 +294,19 @@ TEST(JsonSceneReader, value_of_the_wrong_type_is_an_error_naming_the_path) {
                        "expected true or false");
 }
 
+TEST(JsonSceneReader, sampling_choices_are_read_and_sobol_is_for_pixels_only) {
+  const Scene scene = read_json_scene(
+      R"({"render": {"pixel_sampling": "adaptive-variance", "pixel_pattern": "sobol",
+                     "variance_criterion": "relative", "variance_threshold": 0.05}})",
+      "sampling.json");
+  EXPECT_EQ(scene.settings.pixel_pattern, durer::SamplePattern::Sobol);
+  EXPECT_EQ(scene.settings.variance_criterion, durer::VarianceCriterion::Relative);
+  EXPECT_FLOAT_EQ(scene.settings.variance_threshold, 0.05f);
+  expect_error_at_path(R"({"render": {"light_sampling": "sobol"}})", "scene.render.light_sampling", "pixel pattern");
+  expect_error_at_path(R"({"render": {"variance_criterion": "strict"}})", "scene.render.variance_criterion",
+                       "unknown value 'strict'");
+}
+
 TEST(JsonSceneReader, non_positive_resolution_is_an_error_naming_the_path) {
   expect_error_at_path(R"({"render": {"width": -5, "height": 8}})", "scene.render.width", "resolution must be positive");
 }

@@ -4,6 +4,7 @@
 
 #include <cstring>
 #include <sstream>
+#include <vector>
 
 #include "io/nff_reader.h"
 #include "io/spd_generators.h"
@@ -64,6 +65,8 @@ TEST(PixelSampling, every_strategy_estimates_edge_coverage) {
   for (const Case& c : {Case{PixelSampling::Uniform, SamplePattern::Regular, 64, 1.0 / 8 + 1e-6},
                         Case{PixelSampling::Uniform, SamplePattern::Stratified, 64, 0.1},
                         Case{PixelSampling::Uniform, SamplePattern::Random, 256, 0.2},
+                        // A (0,6)-net: within 1/64 on an edge (one elementary interval of 1 x 64).
+                        Case{PixelSampling::Uniform, SamplePattern::Sobol, 64, 1.0 / 64 + 1e-6},
                         Case{PixelSampling::AdaptiveContrast, SamplePattern::Stratified, 1, 1.0 / 16 + 1e-6}}) {
     scene.settings.pixel_sampling = c.sampling;
     scene.settings.pixel_pattern = c.pattern;
@@ -73,6 +76,34 @@ TEST(PixelSampling, every_strategy_estimates_edge_coverage) {
     for (int x = 0; x < 32; ++x)
       EXPECT_NEAR(film.at(x, 16).x, exact_coverage(scene, x, 16), c.tolerance)
           << pixel_sampling_name(c.sampling) << " " << sample_pattern_name(c.pattern) << " x=" << x;
+  }
+}
+
+// The defining property of a (0,2)-sequence in base 2: for every m, the first 2^m points
+// (and every later aligned block of 2^m) put exactly one point in each elementary interval
+// [a/2^j, (a+1)/2^j) x [b/2^(m-j), (b+1)/2^(m-j)), for every j. Checked up to m = 10 for
+// several digital shifts; a stratified pattern drawn per batch fails it.
+TEST(PixelSampling, sobol_points_are_a_0_2_sequence_under_every_scramble) {
+  for (uint64_t scramble : {uint64_t(0), pixel_scramble(0, 17), pixel_scramble(7, 123456), ~uint64_t(0)}) {
+    for (int m = 0; m <= 10; ++m) {
+      const uint32_t n = 1u << m;
+      for (uint32_t block = 0; block < 2; ++block) {
+        for (int j = 0; j <= m; ++j) {
+          std::vector<int> cells(n, 0);
+          for (uint32_t i = block * n; i < (block + 1) * n; ++i) {
+            float u1, u2;
+            sobol_02(i, scramble, u1, u2);
+            ASSERT_GE(u1, 0.0f);
+            ASSERT_LT(u1, 1.0f);
+            ASSERT_LT(u2, 1.0f);
+            const uint32_t a = uint32_t(u1 * float(1u << j)), b = uint32_t(u2 * float(1u << (m - j)));
+            ++cells[(size_t(a) << (m - j)) + b];
+          }
+          for (uint32_t c = 0; c < n; ++c)
+            ASSERT_EQ(cells[c], 1) << "m=" << m << " j=" << j << " cell " << c << " block " << block;
+        }
+      }
+    }
   }
 }
 
@@ -128,6 +159,7 @@ TEST(PixelSampling, every_strategy_is_bit_identical_with_one_two_and_eight_threa
   for (PixelSampling sampling : {PixelSampling::Uniform, PixelSampling::AdaptiveContrast, PixelSampling::AdaptiveVariance}) {
     for (ReconstructionFilter filter : {ReconstructionFilter::Box, ReconstructionFilter::Gaussian}) {
       scene.settings.pixel_sampling = sampling;
+      scene.settings.pixel_pattern = filter == ReconstructionFilter::Box ? SamplePattern::Stratified : SamplePattern::Sobol;
       scene.settings.filter = filter;
       const Film one = render(scene, 1);
       EXPECT_TRUE(bitwise_equal(one, render(scene, 2))) << pixel_sampling_name(sampling);
