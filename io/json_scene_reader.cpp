@@ -1,5 +1,6 @@
 #include "io/json_scene_reader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -180,6 +181,17 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
     throw SceneError(source, 0, std::string("JSON: ") + e.what());
   }
   if (!root.is_object()) throw SceneError(source, 1, "a scene is a JSON object");
+  // A misspelt section ("objects" for "shapes") would otherwise be dropped without a word,
+  // leaving an empty scene that renders as the background.
+  static const char* const kSections[] = {"include_nff", "include_gltf", "subdivision", "camera", "render",
+                                          "background", "materials", "lights", "shapes"};
+  for (const auto& [key, value] : root.items()) {
+    if (std::find(std::begin(kSections), std::end(kSections), key) != std::end(kSections)) continue;
+    const size_t at = text.find("\"" + key + "\"");
+    spdlog::warn("{}:{}: unknown top-level key '{}' ignored (sections: include_nff, include_gltf, subdivision, "
+                 "camera, render, background, materials, lights, shapes)",
+                 source, line_of_offset(text, at == std::string::npos ? 0 : at), key);
+  }
   const fs::path base = fs::path(source).parent_path();
   Reader top(source, "scene");
   Scene scene;
