@@ -27,12 +27,20 @@ POV_REFERENCE = ("reference", 0.01, 4, 33, 3)
 POV_LADDER = [("no AA, 5x5", None, 3, 5, 1), ("+A0.3, 5x5", 0.3, 3, 5, 1),
               ("+A0.3, 9x9", 0.3, 3, 9, 1), ("+A0.1 +R4, 17x17", 0.1, 4, 17, 2)]
 # durer: (label, flags, light samples)
-DURER_REFERENCE = ("reference", ["--pixel-sampling", "uniform", "--spp", "16", "--light-sampling", "stratified"], 64)
+# 256 spp: two independent 16-spp references differ by RMSE 0.0040 (display space), a noise floor
+# that would count against every durer setting; at 256 spp it is about 4x lower.
+DURER_REFERENCE = ("reference", ["--pixel-sampling", "uniform", "--spp", "256", "--light-sampling", "stratified"], 64)
 DURER_LADDER = [
     ("1 spp, 9 light", ["--spp", "1"], 9),
     ("contrast 0.3, 81 light, penumbra", ["--pixel-sampling", "adaptive-contrast", "--contrast-threshold", "0.3", "--adaptive-penumbra"], 81),
     ("4 spp, 16 light, penumbra", ["--spp", "4", "--adaptive-penumbra"], 16),
     ("contrast 0.1, 81 light, penumbra", ["--pixel-sampling", "adaptive-contrast", "--contrast-threshold", "0.1", "--adaptive-penumbra"], 81),
+    # Matched to POV-Ray's settings: its area-light grid is regular (no jitter), so durer's is too.
+    ("1 spp, 5x5 regular light, penumbra", ["--spp", "1", "--light-sampling", "regular", "--adaptive-penumbra"], 25),
+    ("contrast 0.3, 9x9 regular light, penumbra", ["--pixel-sampling", "adaptive-contrast", "--contrast-threshold", "0.3",
+                                                   "--light-sampling", "regular", "--adaptive-penumbra"], 81),
+    ("contrast 0.1, 17x17 regular light, penumbra", ["--pixel-sampling", "adaptive-contrast", "--contrast-threshold", "0.1",
+                                                     "--light-sampling", "regular", "--adaptive-penumbra"], 289),
 ]
 
 

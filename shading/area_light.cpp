@@ -52,17 +52,27 @@ bool finish_area_sample(const AreaLight& light, const Vec3& p, const Vec3& on_li
 }  // namespace
 
 bool sample_area_light(const AreaLight& light, const Vec3& p, float u1, float u2, LightSample& s) {
+  return AreaLightSampler(light).sample(p, u1, u2, s);
+}
+
+AreaLightSampler::AreaLightSampler(const AreaLight& light) : light_(&light), area_(light.area()) {
+  if (light.shape == AreaLight::Shape::Quad) normal_ = normalize(cross(light.edge_u, light.edge_v));
+  if (light.shape == AreaLight::Shape::Disk) {
+    normal_ = light.normal;
+    frame_ = Frame::from_normal(light.normal);
+  }
+}
+
+bool AreaLightSampler::sample(const Vec3& p, float u1, float u2, LightSample& s) const {
+  const AreaLight& light = *light_;
   switch (light.shape) {
-    case AreaLight::Shape::Quad: {
-      const Vec3 n = normalize(cross(light.edge_u, light.edge_v));
-      return finish_area_sample(light, p, light.center + light.edge_u * u1 + light.edge_v * u2, n, light.area(), s);
-    }
+    case AreaLight::Shape::Quad:
+      return finish_area_sample(light, p, light.center + light.edge_u * u1 + light.edge_v * u2, normal_, area_, s);
     case AreaLight::Shape::Disk: {
       float x, y;
       concentric_disk(u1, u2, x, y);
-      const Frame f = Frame::from_normal(light.normal);
-      const Vec3 q = light.center + (f.s * x + f.t * y) * light.radius;
-      return finish_area_sample(light, p, q, light.normal, light.area(), s);
+      const Vec3 q = light.center + (frame_.s * x + frame_.t * y) * light.radius;
+      return finish_area_sample(light, p, q, normal_, area_, s);
     }
     case AreaLight::Shape::Triangles: {
       if (!light.triangles || light.triangles->size() == 0) return false;

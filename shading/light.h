@@ -79,4 +79,20 @@ struct LightSample {
 // spheres uniformly within the cone of directions they subtend (pbrt-v4 §12.2.2).
 bool sample_area_light(const AreaLight& light, const Vec3& shading_point, float u1, float u2, LightSample& sample);
 
+// The same sampling with what does not depend on the shading point (the emitter's unit
+// normal, frame and area) computed once: integrators build one per light per render, since
+// an area light of N samples is sampled N times at every shading point.
+class AreaLightSampler {
+ public:
+  explicit AreaLightSampler(const AreaLight& light);
+  bool sample(const Vec3& shading_point, float u1, float u2, LightSample& sample) const;
+  const AreaLight& light() const { return *light_; }
+
+ private:
+  const AreaLight* light_;
+  Vec3 normal_;  // quad: unit normal of the parallelogram; disk: the light's normal
+  Frame frame_;  // disk: a frame about the normal
+  float area_ = 0;
+};
+
 }  // namespace durer

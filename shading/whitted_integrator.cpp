@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <type_traits>
 
 #include "renderer/ray_offset.h"
 #include "shading/optics.h"
@@ -13,6 +14,7 @@ namespace durer {
 WhittedIntegrator::WhittedIntegrator(const Scene& scene, const Intersector& intersector, const WhittedOptions& options)
     : scene_(scene), intersector_(intersector), options_(options) {
   for (const Material& m : scene.materials) has_holes_ |= m.has_holes();
+  for (const AreaLight& light : scene.area_lights) light_samplers_.emplace_back(light);
 }
 
 bool WhittedIntegrator::passes_through(const Material& m, const Hit& hit, SampleContext& context) {
@@ -105,20 +107,41 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
   if (m.kd <= 0 && m.ks <= 0) return sum;
   const Vec3 viewer_side = face_forward(hit.geometric_normal, to_viewer);
   constexpr int kMaxSamples = 1024;
-  LightSample samples[kMaxSamples];
+  // Left uninitialised (LightSample's members have default initialisers): zeroing 1,024 of
+  // them, 40 KB, on every call cost more than sampling the light. Entries [0, count) are
+  // written before they are read.
+  union SampleSlot {
+    LightSample sample;
+    SampleSlot() {}
+  };
+  static_assert(std::is_trivially_destructible_v<LightSample>);
+  SampleSlot samples[kMaxSamples];
   bool usable[kMaxSamples];
   for (size_t li = 0; li < scene_.area_lights.size(); ++li) {
     const AreaLight& light = scene_.area_lights[li];
     const int count = std::min(std::max(1, options_.light_samples > 0 ? options_.light_samples : light.samples), kMaxSamples);
-    for (int i = 0; i < count; ++i) {
+    const AreaLightSampler& sampler = light_samplers_[li];
+    const int grid = grid_size(count);
+    const bool square_grid = grid * grid == count && count > 1 && options_.light_pattern != SamplePattern::Random;
+    for (int i = 0, cx = 0, cy = 0; i < count; ++i, cx = cx + 1 == grid ? 0 : cx + 1, cy += cx == 0) {
       float u1, u2;
-      pattern_sample(options_.light_pattern, i, count, context.rng, u1, u2);
-      usable[i] = sample_area_light(light, hit.point, u1, u2, samples[i]) &&
-                  dot(samples[i].direction, viewer_side) > 0 && dot(samples[i].direction, n) > 0;
+      if (square_grid) {
+        // pattern_sample's cells for a square count, without its per-sample divisions: sample
+        // i is cell (i mod k, i div k), jittered (x then y) when stratified.
+        const bool jitter = options_.light_pattern == SamplePattern::Stratified;
+        const float jx = jitter ? context.rng.next_float() : 0.5f;
+        const float jy = jitter ? context.rng.next_float() : 0.5f;
+        u1 = (float(cx) + jx) / float(grid);
+        u2 = (float(cy) + jy) / float(grid);
+      } else {
+        pattern_sample(options_.light_pattern, i, count, context.rng, u1, u2);
+      }
+      usable[i] = sampler.sample(hit.point, u1, u2, samples[i].sample) && dot(samples[i].sample.direction, viewer_side) > 0 &&
+                  dot(samples[i].sample.direction, n) > 0;
     }
     auto visible = [&](int i) {
       ++context.counters.shadow;
-      const Ray shadow = spawn_ray_to(hit, samples[i].point, time, options_.ray_offset);
+      const Ray shadow = spawn_ray_to(hit, samples[i].sample.point, time, options_.ray_offset);
       const bool blocked = shadow_blocked(shadow, context);
       if (node) {
         RayTreeNode* child = node->add_child(RayKind::Shadow);
@@ -130,25 +153,54 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
       }
       return !blocked;
     };
-    // Adaptive penumbra sampling: probe the samples of the light's corner strata first. If
-    // they agree, the point is wholly lit or wholly in shadow, and the other samples take
-    // that visibility without shadow rays; only penumbra points trace all N.
-    int8_t known[kMaxSamples];  // -1 untested, 0 blocked, 1 visible
+    // Adaptive penumbra sampling, as POV-Ray's adaptive area lights (POV-Ray 3.7 reference,
+    // "area_light ... adaptive"): the light's k x k strata form a grid. A rectangle of strata
+    // whose four corner samples agree takes their visibility for all the samples inside it,
+    // without shadow rays; one whose corners disagree is split in four (sharing edges), down
+    // to neighbouring strata, which are all traced. Where the light is wholly visible or
+    // wholly hidden, 4 rays stand for N; in a penumbra, the rays follow the shadow's edge
+    // across the light.
+    int8_t known[kMaxSamples];  // -1 untested; 0 blocked, 1 visible (traced); 2, 3 the same, inferred
     std::fill(known, known + count, int8_t(-1));
-    bool decided = false, decided_visible = false;
-    const int k = grid_size(count);
+    const int k = grid;
     if (options_.adaptive_penumbra && count >= 8 && k * k == count) {
-      const int corners[4] = {0, k - 1, k * (k - 1), k * k - 1};
-      int seen = 0, tested = 0;
-      for (int c : corners) {
-        if (!usable[c]) continue;
-        known[c] = visible(c) ? 1 : 0;
-        seen += known[c];
-        ++tested;
-      }
-      if (tested == 4 && (seen == 0 || seen == 4)) {
-        decided = true;
-        decided_visible = seen == 4;
+      struct Rect {
+        int x0, y0, x1, y1;
+      };
+      Rect stack[4 * 16 + 1];  // depth first: at most 3 siblings waiting per level, log2(32) levels
+      int top = 0;
+      stack[top++] = {0, 0, k - 1, k - 1};
+      while (top > 0) {
+        const Rect r = stack[--top];
+        const int corners[4] = {r.y0 * k + r.x0, r.y0 * k + r.x1, r.y1 * k + r.x0, r.y1 * k + r.x1};
+        bool all_usable = true, any_lit = false, any_blocked = false;
+        for (int c : corners) {
+          if (!usable[c]) {
+            all_usable = false;
+            continue;
+          }
+          if (known[c] < 0) known[c] = visible(c) ? 1 : 0;
+          (known[c] & 1 ? any_lit : any_blocked) = true;
+        }
+        if (all_usable && !(any_lit && any_blocked)) {
+          const int8_t inferred = any_lit ? 3 : 2;
+          for (int y = r.y0; y <= r.y1; ++y)
+            for (int x = r.x0; x <= r.x1; ++x) {
+              const int c = y * k + x;
+              if (known[c] >= 0 || !usable[c]) continue;
+              known[c] = inferred;
+              ++context.counters.shadow_saved;
+            }
+          continue;
+        }
+        if (r.x1 - r.x0 <= 1 && r.y1 - r.y0 <= 1) continue;  // every stratum is a corner: traced
+        const int mx = (r.x0 + r.x1) / 2, my = (r.y0 + r.y1) / 2;
+        const int xs[3] = {r.x0, mx, r.x1}, ys[3] = {r.y0, my, r.y1};
+        const bool split_x = r.x1 - r.x0 >= 2, split_y = r.y1 - r.y0 >= 2;
+        for (int j = 0; j < (split_y ? 2 : 1); ++j)
+          for (int i = 0; i < (split_x ? 2 : 1); ++i)
+            stack[top++] = {split_x ? xs[i] : r.x0, split_y ? ys[j] : r.y0, split_x ? xs[i + 1] : r.x1,
+                            split_y ? ys[j + 1] : r.y1};
       }
     }
     // Emissive triangles are geometry that mirror and glossy rays see; their highlight comes
@@ -157,20 +209,12 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
     Rgb light_sum(0.0f);
     for (int i = 0; i < count; ++i) {
       if (!usable[i]) continue;
-      bool lit;
-      if (known[i] >= 0) {
-        lit = known[i] == 1;
-      } else if (decided) {
-        lit = decided_visible;
-        ++context.counters.shadow_saved;
-      } else {
-        lit = visible(i);
-      }
+      const bool lit = known[i] >= 0 ? (known[i] & 1) != 0 : visible(i);
       if (!lit) continue;
       if (reflections_see_it) {
-        light_sum += m.color * (m.kd * std::max(0.0f, dot(n, samples[i].direction))) * samples[i].weight;
+        light_sum += m.color * (m.kd * std::max(0.0f, dot(n, samples[i].sample.direction))) * samples[i].sample.weight;
       } else {
-        light_sum += phong_reflection(m, n, samples[i].direction, to_viewer, samples[i].weight);
+        light_sum += phong_reflection(m, n, samples[i].sample.direction, to_viewer, samples[i].sample.weight);
       }
     }
     sum += light_sum / float(count);

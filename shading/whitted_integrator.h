@@ -4,6 +4,7 @@
 #pragma once
 
 #include <optional>
+#include <vector>
 
 #include "renderer/integrator.h"
 #include "renderer/intersector.h"
@@ -85,6 +86,7 @@ class WhittedIntegrator final : public Integrator {
   const Intersector& intersector_;
   WhittedOptions options_;
   bool has_holes_ = false;  // some material has an alpha mask or blend
+  std::vector<AreaLightSampler> light_samplers_;  // one per scene_.area_lights, in order
 };
 
 // The material at a hit with its textures applied: `stored` itself when it has none, else
