@@ -267,6 +267,46 @@ TEST(AreaLight, rendered_floor_under_a_disk_light_shows_the_closed_form_irradian
   }
 }
 
+// At a point in the middle of a penumbra the light's corner rays disagree; the hierarchy
+// then traces the cells along the shadow's edge across the light, not all N, and the
+// visibility it infers for the rest matches what tracing all N finds.
+TEST(AreaLight, adaptive_penumbra_traces_fewer_than_n_rays_inside_a_penumbra) {
+  const double R = 0.5, H = 4.0, r = 0.5, h = 2.0;
+  Scene scene;
+  Material white;
+  white.kd = 1;
+  scene.materials.push_back(white);
+  scene.spheres.push_back({{0, 0, float(h)}, float(r), 0, false});
+  AreaLight light = disk_light(float(R), float(H), 1.0f);
+  light.samples = 289;  // 17 x 17, the grid of POV-Ray's finer settings
+  scene.area_lights.push_back(light);
+  scene.finalize();
+  TracingThreads threads(1);
+  const auto intersector = make_embree_intersector(scene);
+  const double middle = 0.5 * (grazing_floor_radius(R, H, r, h) + grazing_floor_radius(-R, H, r, h));
+  Hit hit;
+  hit.point = {float(middle), 0, 0};
+  hit.geometric_normal = hit.shading_normal = {0, 0, 1};
+  hit.offset_scale = kRelativeOffset * 20;
+  const Vec3 up(0, 0, 1);
+  WhittedOptions options;
+  options.light_pattern = SamplePattern::Regular;  // no jitter: both runs see the same cells
+  const WhittedIntegrator all(scene, *intersector, options);
+  options.adaptive_penumbra = true;
+  const WhittedIntegrator adaptive(scene, *intersector, options);
+  SampleContext full_context, adaptive_context;
+  const Rgb full = all.surface_lighting(hit, white, up, up, 0, full_context);
+  const Rgb fast = adaptive.surface_lighting(hit, white, up, up, 0, adaptive_context);
+  EXPECT_EQ(full_context.counters.shadow, 289u);
+  EXPECT_GT(full.x, 0.0f);
+  const uint64_t traced = adaptive_context.counters.shadow, saved = adaptive_context.counters.shadow_saved;
+  EXPECT_EQ(traced + saved, 289u);
+  EXPECT_GT(traced, 4u) << "the corners disagree in a penumbra";
+  EXPECT_LT(traced, 289u / 2) << "the rays follow the shadow's edge, not the whole grid";
+  EXPECT_NEAR(fast.x, full.x, 0.02 * full.x) << traced << " rays traced";
+  std::printf("penumbra point, 17x17 light: %llu of 289 shadow rays traced\n", (unsigned long long)traced);
+}
+
 TEST(AreaLight, adaptive_penumbra_sampling_saves_shadow_rays_outside_penumbrae_and_keeps_the_image) {
   Scene scene;
   scene.materials.push_back(Material{});
