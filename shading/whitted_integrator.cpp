@@ -122,10 +122,11 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
     const int count = std::min(std::max(1, options_.light_samples > 0 ? options_.light_samples : light.samples), kMaxSamples);
     const AreaLightSampler& sampler = light_samplers_[li];
     const int grid = grid_size(count);
-    const bool square_grid = grid * grid == count && count > 1 && options_.light_pattern != SamplePattern::Random;
+    const bool square = grid * grid == count;
+    const bool walk_cells = square && count > 1 && options_.light_pattern != SamplePattern::Random;
     for (int i = 0, cx = 0, cy = 0; i < count; ++i, cx = cx + 1 == grid ? 0 : cx + 1, cy += cx == 0) {
       float u1, u2;
-      if (square_grid) {
+      if (walk_cells) {
         // pattern_sample's cells for a square count, without its per-sample divisions: sample
         // i is cell (i mod k, i div k), jittered (x then y) when stratified.
         const bool jitter = options_.light_pattern == SamplePattern::Stratified;
@@ -162,17 +163,16 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
     // across the light.
     int8_t known[kMaxSamples];  // -1 untested; 0 blocked, 1 visible (traced); 2, 3 the same, inferred
     std::fill(known, known + count, int8_t(-1));
-    const int k = grid;
-    if (options_.adaptive_penumbra && count >= 8 && k * k == count) {
+    if (options_.adaptive_penumbra && count >= 8 && square) {
       struct Rect {
         int x0, y0, x1, y1;
       };
       Rect stack[4 * 16 + 1];  // depth first: at most 3 siblings waiting per level, log2(32) levels
       int top = 0;
-      stack[top++] = {0, 0, k - 1, k - 1};
+      stack[top++] = {0, 0, grid - 1, grid - 1};
       while (top > 0) {
         const Rect r = stack[--top];
-        const int corners[4] = {r.y0 * k + r.x0, r.y0 * k + r.x1, r.y1 * k + r.x0, r.y1 * k + r.x1};
+        const int corners[4] = {r.y0 * grid + r.x0, r.y0 * grid + r.x1, r.y1 * grid + r.x0, r.y1 * grid + r.x1};
         bool all_usable = true, any_lit = false, any_blocked = false;
         for (int c : corners) {
           if (!usable[c]) {
@@ -186,7 +186,7 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
           const int8_t inferred = any_lit ? 3 : 2;
           for (int y = r.y0; y <= r.y1; ++y)
             for (int x = r.x0; x <= r.x1; ++x) {
-              const int c = y * k + x;
+              const int c = y * grid + x;
               if (known[c] >= 0 || !usable[c]) continue;
               known[c] = inferred;
               ++context.counters.shadow_saved;
