@@ -97,6 +97,16 @@ inline int grid_size(int n) {
   return k;
 }
 
+// The sample in cell (cx, cy) of a k x k grid: its centre (Regular) or a point jittered in it
+// (Stratified; x drawn before y). pattern_sample's grid patterns, and callers that walk the
+// cells in order without its per-sample division.
+inline void grid_cell_sample(SamplePattern pattern, int cx, int cy, int k, Pcg32& rng, float& u1, float& u2) {
+  const float jx = pattern == SamplePattern::Stratified ? rng.next_float() : 0.5f;
+  const float jy = pattern == SamplePattern::Stratified ? rng.next_float() : 0.5f;
+  u1 = (float(cx) + jx) / float(k);
+  u2 = (float(cy) + jy) / float(k);
+}
+
 // Sample `index` of `count` of the pattern, drawing jitter from `rng`. Non-square counts
 // use the k x k grid with k = ceil(sqrt(count)) and its first `count` cells in a
 // scrambled order, so they still spread over the square.
@@ -116,11 +126,7 @@ inline void pattern_sample(SamplePattern pattern, int index, int count, Pcg32& r
   const int k = grid_size(count);
   int cell = index;
   if (k * k != count) cell = int((uint64_t(index) * 2654435761u) % uint64_t(k * k));  // spread over cells
-  const int cx = cell % k, cy = cell / k;
-  const float jx = pattern == SamplePattern::Stratified ? rng.next_float() : 0.5f;
-  const float jy = pattern == SamplePattern::Stratified ? rng.next_float() : 0.5f;
-  u1 = (float(cx) + jx) / float(k);
-  u2 = (float(cy) + jy) / float(k);
+  grid_cell_sample(pattern, cell % k, cell / k, k, rng, u1, u2);
 }
 
 }  // namespace durer

@@ -127,13 +127,9 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
     for (int i = 0, cx = 0, cy = 0; i < count; ++i, cx = cx + 1 == grid ? 0 : cx + 1, cy += cx == 0) {
       float u1, u2;
       if (walk_cells) {
-        // pattern_sample's cells for a square count, without its per-sample divisions: sample
-        // i is cell (i mod k, i div k), jittered (x then y) when stratified.
-        const bool jitter = options_.light_pattern == SamplePattern::Stratified;
-        const float jx = jitter ? context.rng.next_float() : 0.5f;
-        const float jy = jitter ? context.rng.next_float() : 0.5f;
-        u1 = (float(cx) + jx) / float(grid);
-        u2 = (float(cy) + jy) / float(grid);
+        // pattern_sample's cells for a square count (sample i in cell (i mod k, i div k)),
+        // walked in order instead of divided out per sample.
+        grid_cell_sample(options_.light_pattern, cx, cy, grid, context.rng, u1, u2);
       } else {
         pattern_sample(options_.light_pattern, i, count, context.rng, u1, u2);
       }
