@@ -52,6 +52,13 @@ struct BenchOptions {
   std::vector<std::string> series;  // empty: every series of the ladder
   bool run_ladder = true, run_limit = true, run_probe = true, plot = true;
   bool run_naive = true;  // false: Embree only, every naive rung extrapolated (or absent)
+  std::string triangles = "embree";  // Embree's triangle test (durer's --triangles); see --help
+
+  EmbreeOptions embree_options() const {
+    EmbreeOptions options;
+    options.watertight_triangles = triangles == "watertight";
+    return options;
+  }
 };
 
 // ---------------------------------------------------------------------------------------
@@ -170,15 +177,15 @@ void time_renders(const Scene& scene, const Intersector& intersector, const Rend
 // Builds the BVH (up to three times while builds are short, for a median), then renders
 // until at least three renders and half a second of them have been timed. Returns the
 // intersector, for more renders to be timed around naive's.
-std::unique_ptr<Intersector> measure_embree(const Scene& scene, const RenderSettings& settings, Measurement& m,
-                                            RenderTimes& times) {
+std::unique_ptr<Intersector> measure_embree(const Scene& scene, const RenderSettings& settings,
+                                            const BenchOptions& opt, Measurement& m, RenderTimes& times) {
   m.present = true;
   std::vector<double> builds, build_cpu;
   std::unique_ptr<Intersector> intersector;
   for (int i = 0; i < 3; ++i) {
     intersector.reset();
     EmbreeBuildStats stats;
-    EmbreeOptions options;
+    EmbreeOptions options = opt.embree_options();
     options.build_stats = &stats;
     intersector = make_embree_intersector(scene, options);
     builds.push_back(stats.build_seconds);
@@ -287,7 +294,7 @@ std::vector<Rung> run_series(const Series& series, const BenchOptions& opt) {
       rung.bvh = bvh_choice(rung.primitives);
       const RenderSettings settings = bench_settings(scene, opt.ladder_size, opt.threads);
       RenderTimes embree_times;
-      const auto embree = measure_embree(scene, settings, rung.embree, embree_times);
+      const auto embree = measure_embree(scene, settings, opt, rung.embree, embree_times);
       // Run naive only while the budget is predicted to allow it.
       const double predicted_s = naive_slope(rungs) * double(rung.primitives) * double(rung.embree.rays) * 1e-9;
       if (opt.run_naive && (step.naive_required || (!naive_stopped && predicted_s <= budget_left))) {
@@ -403,7 +410,7 @@ json measure_limit(const Scene& scene, const std::string& label, const BenchOpti
   RenderSettings one_by_one = packets;
   one_by_one.packet_primary_rays = false;
 
-  const auto intersector = make_embree_intersector(scene);
+  const auto intersector = make_embree_intersector(scene, opt.embree_options());
   const RenderStats stats = render_once(scene, *intersector, packets).stats;  // warm-up, and the ray counts
   RecordedRays rays;
   {
@@ -424,7 +431,7 @@ json measure_limit(const Scene& scene, const std::string& label, const BenchOpti
     Round r;
     r.packets = render_once(scene, *intersector, packets);
     r.one_by_one = render_once(scene, *intersector, one_by_one);
-    r.bare = replay_with_bare_embree(scene, rays, {}, 1);
+    r.bare = replay_with_bare_embree(scene, rays, opt.embree_options(), 1);
     rounds.push_back(r);
   }
   auto median_of = [&](auto value) {
@@ -721,6 +728,7 @@ int run(const BenchOptions& opt) {
                         {"ladder_image", opt.ladder_size},
                         {"naive_budget_s_per_series", opt.naive_budget_s},
                         {"limit_image", opt.limit_size},
+                        {"triangles", opt.triangles},
                         {"probe_level", opt.probe_level},
                         {"probe_image", opt.probe_size},
                         {"sphereflake_mesh_triangles_per_sphere", icosphere_triangle_count(1)}};
@@ -800,6 +808,11 @@ int main(int argc, char** argv) {
   app.add_flag("--no-limit", no_limit, "Skip the renderer/bare-Embree comparison");
   app.add_flag("--no-probe", no_probe, "Skip the memory probe");
   app.add_flag("--no-plot", no_plot, "Do not call scripts/plot_bench.py");
+  app.add_option("--triangles", opt.triangles,
+                 "Triangle test in the renderer and the bare replay, as durer's --triangles: embree (default "
+                 "here: Embree's own robust triangles, the Embree the naive backend is compared with) or "
+                 "watertight (durer's default: its watertight test in Embree's traversal)")
+      ->check(CLI::IsMember(std::vector<std::string>{"watertight", "embree"}));
   app.add_option("--memory-probe", memory_probe, "(internal) render the sphereflake at this level, print JSON")
       ->group("");
   CLI11_PARSE(app, argc, argv);

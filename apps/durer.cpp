@@ -37,7 +37,9 @@ struct AccelChoice {
   std::string backend = "embree";
   std::string sphere_method;  // for the naive backend; empty: its default (geometric)
   std::string bvh_compact = "auto", bvh_quality = "auto";  // Embree's, chosen by size on auto
-  bool watertight = false;  // Embree: triangles through durer's watertight test
+  // Embree's triangles: "watertight" (durer's watertight test as user geometry) or "embree"
+  // (Embree's own robust triangles).
+  std::string triangles = "watertight";
 };
 
 // Settings a user may override on the command line; unset ones keep the scene's.
@@ -87,11 +89,15 @@ struct SettingOverrides {
                    "Embree's BVH build quality: auto (default: high below 100 k triangles, medium to 20 M, low "
                    "beyond), low, medium or high")
         ->check(CLI::IsMember(std::vector<std::string>{"auto", "low", "medium", "high"}));
-    app.add_flag("--watertight", accel.watertight,
-                 "Embree backend: intersect triangles with durer's watertight test (Woop et al. 2013) as user "
-                 "geometry, so that no ray passes between triangles even exactly at a shared vertex, which "
-                 "Embree's robust triangles let through about once in 3,000 vertex rays; slower (README "
-                 "\"Where methods fail\")");
+    app.add_option("--triangles", accel.triangles,
+                   "Embree backend's triangle test: watertight (default: durer's watertight test of Woop et al. "
+                   "2013 as Embree user geometry; no ray passes between triangles, even exactly at a shared "
+                   "vertex) or embree (Embree's own robust triangles: faster per ray, but about 1 in 3,000 rays "
+                   "aimed exactly at a vertex passes through; README \"Where methods fail\")")
+        ->check(CLI::IsMember(std::vector<std::string>{"watertight", "embree"}));
+    app.add_flag_callback(
+        "--watertight", [this] { accel.triangles = "watertight"; },
+        "Same as --triangles watertight, the default");
     app.add_option("--pixel-sampling", pixel_sampling,
                    "Anti-aliasing: uniform (default: --spp samples laid out by --pixel-pattern), adaptive-contrast "
                    "(Whitted: sample the pixel corners, subdivide where they differ by more than "
@@ -211,7 +217,7 @@ std::unique_ptr<Intersector> make_intersector(const Scene& scene, const AccelCho
   if (accel.bvh_quality == "low") options.build_quality = EmbreeOptions::BuildQuality::Low;
   if (accel.bvh_quality == "medium") options.build_quality = EmbreeOptions::BuildQuality::Medium;
   if (accel.bvh_quality == "high") options.build_quality = EmbreeOptions::BuildQuality::High;
-  options.watertight_triangles = accel.watertight;
+  options.watertight_triangles = accel.triangles == "watertight";
   return make_embree_intersector(scene, options);
 }
 

@@ -204,13 +204,12 @@ void run_watertightness(const StudyOptions& opt) {
   for (const NamedMesh& nm : meshes) {
     const MeshTopology topo = mesh_topology(nm.mesh);
     const Scene scene = mesh_scene(nm.mesh);
-    EmbreeOptions fast;
+    EmbreeOptions fast, robust;  // Embree's own triangles, without and with RTC_SCENE_FLAG_ROBUST
     fast.robust = false;
+    fast.watertight_triangles = robust.watertight_triangles = false;
     const auto embree_default = make_embree_intersector(scene, fast);
-    const auto embree_robust = make_embree_intersector(scene);
-    EmbreeOptions watertight;
-    watertight.watertight_triangles = true;
-    const auto embree_watertight = make_embree_intersector(scene, watertight);
+    const auto embree_robust = make_embree_intersector(scene, robust);
+    const auto embree_watertight = make_embree_intersector(scene);  // durer's default
     const std::string mesh_label = fmt::format("{}, {} triangles", nm.name, nm.mesh.triangle_count());
     std::vector<LeakCount> totals(std::size(methods));
     for (const auto& [side, target] : categories) {

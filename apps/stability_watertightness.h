@@ -263,9 +263,9 @@ inline const char* watertight_method_name(WatertightMethod m) {
     case WatertightMethod::EmbreeDefault:
       return "Embree default";
     case WatertightMethod::EmbreeRobust:
-      return "Embree robust (durer)";
+      return "Embree robust (--triangles embree)";
     case WatertightMethod::EmbreeWatertight:
-      return "Embree + watertight triangles (--watertight)";
+      return "Embree + watertight triangles (durer's default)";
   }
   return "?";
 }

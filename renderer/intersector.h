@@ -35,7 +35,8 @@ class Intersector {
 struct EmbreeBuildStats {
   double build_seconds = 0;
   double cpu_seconds = 0;  // CPU time of all the build's threads (steadier on shared cores)
-  int64_t bytes = 0;       // held once the build is done: BVH and primitive data
+  int64_t bytes = 0;       // held once the build is done: BVH and primitive data, with the
+                           // watertight mode's triangle groups (40 bytes per triangle)
   int64_t peak_bytes = 0;  // most held at any moment during the build
 };
 
@@ -48,10 +49,11 @@ struct EmbreeOptions {
   Compact compact = Compact::Auto;
   BuildQuality build_quality = BuildQuality::Auto;
   // Triangles as Embree user geometry with durer's watertight test (Woop, Benthin and Wald
-  // 2013, renderer/watertight_triangle.h) instead of Embree's own triangles: no ray passes
-  // between triangles at shared edges or vertices, at the cost of a callback per candidate
-  // (README "Where methods fail" measures both).
-  bool watertight_triangles = false;
+  // 2013, renderer/watertight_triangle.h) instead of Embree's own triangles. On by default:
+  // Embree's robust triangles let about one ray in 3,000 aimed at a shared vertex pass
+  // through the mesh, the watertight test none (README "Where methods fail"). Off
+  // (`--triangles embree`) trades that for Embree's faster native triangle test.
+  bool watertight_triangles = true;
   EmbreeBuildStats* build_stats = nullptr;  // when set, filled in by the build
 };
 

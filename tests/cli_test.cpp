@@ -106,6 +106,11 @@ TEST_F(Cli, negative_width_on_the_command_line_is_a_one_line_error) {
   expect_one_line_error("render " + quoted(scene) + " --width -5 " + output_option(), "-5");
 }
 
+TEST_F(Cli, unknown_triangle_test_is_a_one_line_error_naming_the_option) {
+  const fs::path scene = write_scene("small.nff", kSmallScene);
+  expect_one_line_error("render " + quoted(scene) + " --triangles fast " + output_option(), "--triangles");
+}
+
 TEST_F(Cli, missing_scene_file_is_a_one_line_error_naming_it) {
   expect_one_line_error("render " + quoted(scenes_ / "absent.nff") + " " + output_option(), "absent.nff");
 }

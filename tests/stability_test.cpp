@@ -102,33 +102,29 @@ TEST(Watertightness, icosphere_is_closed_and_consistently_oriented) {
   EXPECT_EQ(m.topo.vertices.size(), m.mesh.positions.size());
 }
 
+// Embree's own triangles with RTC_SCENE_FLAG_ROBUST (`--triangles embree`).
+EmbreeOptions native_robust() {
+  EmbreeOptions options;
+  options.watertight_triangles = false;
+  return options;
+}
+
 TEST(Watertightness, embree_robust_lets_no_ray_through_shared_edges) {
   TracingThreads threads(2);
   const ClosedMesh m;
-  const auto robust = make_embree_intersector(m.scene);
+  const auto robust = make_embree_intersector(m.scene, native_robust());
   EXPECT_EQ(leaks(m, WatertightMethod::EmbreeRobust, robust.get(), AimTarget::Edge, 50000), 0u);
 }
 
-// Embree 3's robust mode still has cracks exactly at vertices (its maintainers say so in
-// RenderKit/embree issues #174, #181, #188, #381): about 1 in 2,000 rays aimed at a vertex
-// of this mesh passes through (durer-stability measures it). `--watertight` closes them at
-// about 1.75x the traversal cost; enable this if that mode becomes the default.
-TEST(Watertightness, DISABLED_embree_robust_lets_no_ray_through_vertices) {
+// durer's default (EmbreeOptions::watertight_triangles): Embree's traversal over durer's
+// watertight test closes the cracks that Embree 3's robust triangles still have exactly at
+// vertices (RenderKit/embree issues #174, #181, #188, #381; durer-stability measures about
+// 1 in 3,000 vertex rays through), from outside and inside. Without the few-ulp padding of
+// the user bounds, the traversal culled about 1 in 8 vertex rays: this fails then.
+TEST(Watertightness, durers_default_lets_no_ray_through_edges_or_vertices) {
   TracingThreads threads(2);
   const ClosedMesh m;
-  const auto robust = make_embree_intersector(m.scene);
-  EXPECT_EQ(leaks(m, WatertightMethod::EmbreeRobust, robust.get(), AimTarget::Vertex, 50000), 0u);
-}
-
-// `--watertight` (EmbreeOptions::watertight_triangles): Embree's traversal over durer's
-// watertight test closes the vertex cracks, from outside and inside. Without the few-ulp
-// padding of the user bounds, the traversal culled about 1 in 8 vertex rays: this fails then.
-TEST(Watertightness, embree_with_watertight_triangles_lets_no_ray_through_edges_or_vertices) {
-  TracingThreads threads(2);
-  const ClosedMesh m;
-  EmbreeOptions options;
-  options.watertight_triangles = true;
-  const auto watertight = make_embree_intersector(m.scene, options);
+  const auto watertight = make_embree_intersector(m.scene);
   EXPECT_EQ(leaks(m, WatertightMethod::EmbreeWatertight, watertight.get(), AimTarget::Edge, 50000), 0u);
   EXPECT_EQ(leaks(m, WatertightMethod::EmbreeWatertight, watertight.get(), AimTarget::Vertex, 50000), 0u);
 }
@@ -137,10 +133,8 @@ TEST(Watertightness, embree_with_watertight_triangles_lets_no_ray_through_edges_
 // primitive, t and barycentrics on random rays through the icosphere.
 TEST(Watertightness, watertight_triangles_agree_with_embree_triangles_on_ordinary_rays) {
   const ClosedMesh m;
-  EmbreeOptions options;
-  options.watertight_triangles = true;
-  const auto watertight = make_embree_intersector(m.scene, options);
-  const auto robust = make_embree_intersector(m.scene);
+  const auto watertight = make_embree_intersector(m.scene);
+  const auto robust = make_embree_intersector(m.scene, native_robust());
   Pcg32 rng(5, 9);
   int compared = 0;
   for (int i = 0; i < 20000; ++i) {
@@ -160,6 +154,89 @@ TEST(Watertightness, watertight_triangles_agree_with_embree_triangles_on_ordinar
   EXPECT_GT(compared, 5000);
 }
 
+// The four-wide SSE test that durer's default runs (intersect_triangles_watertight4) gives
+// the scalar test's answer bit for bit, lane by lane: on random triangles, on the vertex fans
+// of the icosphere with rays aimed exactly at the vertices (edge functions within rounding of
+// zero), on a fan whose edge functions are exactly zero (the double fallback), and with
+// unused NaN lanes, which never hit.
+TEST(Watertightness, four_wide_test_matches_the_scalar_test_bit_for_bit) {
+  const ClosedMesh m;
+  Pcg32 rng(11, 3);
+  int hits = 0, aimed_hits = 0;
+  for (int i = 0; i < 40000; ++i) {
+    alignas(16) float vertex[3][3][4];
+    Vec3 p[4][3];
+    const bool aimed = i % 2 == 1;
+    const uint32_t v = rng.next_u32() % uint32_t(m.topo.vertices.size());
+    const uint32_t fan_start = m.topo.fan_offsets[v], fan_size = m.topo.fan_offsets[v + 1] - fan_start;
+    for (int l = 0; l < 4; ++l)
+      for (int c = 0; c < 3; ++c) {
+        if (aimed) {
+          const uint32_t tri = m.topo.fan[fan_start + uint32_t(l) % fan_size];
+          p[l][c] = m.mesh.positions[m.mesh.indices[3 * size_t(tri) + size_t(c)]];
+        } else {
+          p[l][c] = Vec3(rng.next_float(), rng.next_float(), rng.next_float()) * 2.0f - Vec3(1.0f);
+        }
+        if (l == 3 && i % 3 == 0) p[l][c] = Vec3(NAN);  // an unused lane
+        for (int axis = 0; axis < 3; ++axis) vertex[c][axis][l] = p[l][c][axis];
+      }
+    const Vec3 target = aimed ? m.mesh.positions[m.topo.vertices[v]] : Vec3(0.0f);
+    const Vec3 origin = target + normalize(Vec3(rng.next_float() - 0.5f, rng.next_float() - 0.5f,
+                                                rng.next_float() - 0.5f)) * (0.5f + 3.0f * rng.next_float());
+    const Vec3 direction = aimed ? normalize(target - origin)
+                                 : normalize(Vec3(rng.next_float() - 0.5f, rng.next_float() - 0.5f,
+                                                  rng.next_float() - 0.5f) - origin * 0.3f);
+    const RayShear shear = ray_shear(direction);
+    // The scalar test, triangle by triangle, closest first.
+    int best = -1;
+    float t_best = INFINITY, u_best = 0, v_best = 0;
+    for (int l = 0; l < 4; ++l) {
+      float t, u, w;
+      if (intersect_triangle_watertight(origin, shear, p[l][0], p[l][1], p[l][2], 0.0f, t_best, t, u, w))
+        best = l, t_best = t, u_best = u, v_best = w;
+    }
+    float t = -1, u = -1, w = -1;
+    const int lane = intersect_triangles_watertight4(origin, shear, vertex, 0.0f, INFINITY, t, u, w);
+    ASSERT_EQ(lane, best) << i;
+    if (i % 3 == 0) EXPECT_NE(lane, 3) << i;
+    if (lane < 0) continue;
+    ++hits;
+    aimed_hits += aimed;
+    EXPECT_EQ(t, t_best) << i;
+    EXPECT_EQ(u, u_best) << i;
+    EXPECT_EQ(w, v_best) << i;
+  }
+  EXPECT_GT(hits, 15000);
+  EXPECT_GT(aimed_hits, 12000);
+
+  // Four triangles around the origin in z = 0 and rays straight down through their shared
+  // vertex and along their shared edges: the projected vertices are exact, edge functions
+  // are exactly zero, and both tests must take the double fallback to the same answer.
+  alignas(16) float fan[3][3][4];
+  const Vec3 corners[4] = {{1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}};
+  for (int l = 0; l < 4; ++l) {
+    const Vec3 tri[3] = {Vec3(0.0f), corners[l], corners[(l + 1) % 4]};
+    for (int c = 0; c < 3; ++c)
+      for (int axis = 0; axis < 3; ++axis) fan[c][axis][l] = tri[c][axis];
+  }
+  for (const Vec3 at : {Vec3(0, 0, 0), Vec3(0.5f, 0, 0), Vec3(0, -0.25f, 0), Vec3(0.25f, 0.25f, 0)}) {
+    const Vec3 origin = at + Vec3(0, 0, 3);
+    const RayShear shear = ray_shear(Vec3(0, 0, -1));
+    int best = -1;
+    float t_best = INFINITY;
+    for (int l = 0; l < 4; ++l) {
+      const Vec3 tri[3] = {Vec3(0.0f), corners[l], corners[(l + 1) % 4]};
+      float t, u, w;
+      if (intersect_triangle_watertight(origin, shear, tri[0], tri[1], tri[2], 0.0f, t_best, t, u, w))
+        best = l, t_best = t;
+    }
+    float t, u, w;
+    EXPECT_GE(best, 0) << at.x << " " << at.y;
+    EXPECT_EQ(intersect_triangles_watertight4(origin, shear, fan, 0.0f, INFINITY, t, u, w), best);
+    EXPECT_EQ(t, t_best);
+  }
+}
+
 TEST(Watertightness, watertight_test_lets_no_ray_through_edges_or_vertices) {
   TracingThreads threads(2);
   const ClosedMesh m;
@@ -170,7 +247,7 @@ TEST(Watertightness, watertight_test_lets_no_ray_through_edges_or_vertices) {
 TEST(Watertightness, moller_trumbore_and_embree_default_let_rays_through_edges_and_vertices) {
   TracingThreads threads(2);
   const ClosedMesh m;
-  EmbreeOptions fast;
+  EmbreeOptions fast = native_robust();
   fast.robust = false;
   const auto embree_default = make_embree_intersector(m.scene, fast);
   EXPECT_GT(leaks(m, WatertightMethod::MollerTrumbore, nullptr, AimTarget::Edge, 25000), 0u);

@@ -1,6 +1,7 @@
 // The Embree 3 backend. Only the files in renderer/embree/ include Embree.
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <limits>
@@ -8,6 +9,9 @@
 #include <string>
 
 #include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include "renderer/embree/embree_scene.h"
 #include "renderer/intersector.h"
@@ -175,22 +179,97 @@ void attach_triangle_mesh(RTCDevice device, RTCScene scene, const TriangleMesh& 
 
 // Watertight mode: each triangle is a user primitive whose callbacks run durer's watertight
 // test on the shared buffers (no copy); moving meshes interpolate their two time steps.
-const Vec3* triangle_vertices(const TriangleMesh& mesh, unsigned prim, float time, Vec3 (&out)[3]) {
+void triangle_vertices(const TriangleMesh& mesh, unsigned prim, float time, Vec3 (&out)[3]) {
   const uint32_t* idx = &mesh.indices[3 * size_t(prim)];
   for (int k = 0; k < 3; ++k) {
     out[k] = mesh.positions[idx[k]];
     if (!mesh.positions_end.empty()) out[k] = out[k] * (1 - time) + mesh.positions_end[idx[k]] * time;
   }
-  return out;
+}
+
+// Lane i's shear from the context when it was computed for this direction, else computed.
+const RayShear& lane_shear(const RTCIntersectContext* context, unsigned i, const Vec3& direction,
+                           RayShear& scratch) {
+  const ShearedContext& sheared = *reinterpret_cast<const ShearedContext*>(context);
+  if (i < sheared.count) {
+    const ShearedContext::Lane& lane = sheared.lanes[i];
+    if (lane.dx == direction.x && lane.dy == direction.y && lane.dz == direction.z) return lane.shear;
+  }
+  scratch = ray_shear(direction);
+  return scratch;
+}
+
+// Spreads the low 10 bits of x to every third bit (for a 30-bit Morton code).
+uint32_t spread_bits_3d(uint32_t x) {
+  x &= 0x3ffu;
+  x = (x | (x << 16)) & 0x030000ffu;
+  x = (x | (x << 8)) & 0x0300f00fu;
+  x = (x | (x << 4)) & 0x030c30c3u;
+  x = (x | (x << 2)) & 0x09249249u;
+  return x;
+}
+
+// The mesh's triangles sorted by the Morton code of their centroids (at the shutter's
+// open), so that consecutive triangles, and so each group of four, lie close together.
+WatertightGroups group_triangles(const TriangleMesh& mesh) {
+  WatertightGroups result;
+  result.mesh = &mesh;
+  const size_t n = mesh.triangle_count();
+  Bounds3 bounds;
+  for (const Vec3& p : mesh.positions) bounds.extend(p);
+  // Cubic cells: scaling each axis to its own extent would stretch the cells of a flat mesh
+  // (a height field) across it and make its groups long and thin.
+  const Vec3 lower = bounds.lower;
+  const float extent = max_component(bounds.diagonal());
+  const Vec3 scale(extent > 0 ? 1023.0f / extent : 0.0f);
+  std::vector<uint64_t> keys(n);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 14), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t t = range.begin(); t != range.end(); ++t) {
+      const uint32_t* idx = &mesh.indices[3 * t];
+      const Vec3 c = (mesh.positions[idx[0]] + mesh.positions[idx[1]] + mesh.positions[idx[2]]) * (1.0f / 3.0f);
+      // NaN centroids land in cell 0; the order stays total.
+      const auto cell = [](float v) { return v > 0 ? uint32_t(std::min(v, 1023.0f)) : 0u; };
+      const uint32_t code = spread_bits_3d(cell((c.x - lower.x) * scale.x)) |
+                            spread_bits_3d(cell((c.y - lower.y) * scale.y)) << 1 |
+                            spread_bits_3d(cell((c.z - lower.z) * scale.z)) << 2;
+      keys[t] = uint64_t(code) << 32 | t;
+    }
+  });
+  tbb::parallel_sort(keys.begin(), keys.end());
+  result.groups.resize((n + 3) / 4);
+  const bool moving = !mesh.positions_end.empty();
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, result.groups.size(), 1 << 12),
+                    [&](const tbb::blocked_range<size_t>& range) {
+                      for (size_t g = range.begin(); g != range.end(); ++g) {
+                        TriangleGroup4& group = result.groups[g];
+                        group.count = uint32_t(std::min<size_t>(4, n - 4 * g));
+                        for (uint32_t l = 0; l < 4; ++l) {
+                          const uint32_t tri = uint32_t(keys[4 * g + std::min(l, group.count - 1)] & 0xffffffffu);
+                          group.triangle[l] = tri;
+                          const uint32_t* idx = &mesh.indices[3 * size_t(tri)];
+                          for (int c = 0; c < 3; ++c) {
+                            const Vec3& p = mesh.positions[idx[c]];
+                            const bool used = l < group.count && !moving;
+                            for (int axis = 0; axis < 3; ++axis) group.vertex[c][axis][l] = used ? p[axis] : NAN;
+                          }
+                        }
+                      }
+                    });
+  return result;
 }
 
 void watertight_bounds(const RTCBoundsFunctionArguments* args) {
-  const TriangleMesh& mesh = *static_cast<const TriangleMesh*>(args->geometryUserPtr);
-  Vec3 p[3];
-  triangle_vertices(mesh, args->primID, float(args->timeStep), p);
+  const WatertightGroups& groups = *static_cast<const WatertightGroups*>(args->geometryUserPtr);
+  const TriangleGroup4& group = groups.groups[args->primID];
+  Vec3 lo0(INFINITY), hi0(-INFINITY);
+  for (uint32_t l = 0; l < group.count; ++l) {
+    Vec3 p[3];
+    triangle_vertices(*groups.mesh, group.triangle[l], float(args->timeStep), p);
+    lo0 = min(lo0, min(p[0], min(p[1], p[2])));
+    hi0 = max(hi0, max(p[0], max(p[1], p[2])));
+  }
   // Padded by a few ulps of the coordinates: a ray through a vertex or an edge on the box's
   // face must not be culled by the traversal's rounding before the exact test sees it.
-  const Vec3 lo0 = min(p[0], min(p[1], p[2])), hi0 = max(p[0], max(p[1], p[2]));
   const float pad = 4.0f * std::numeric_limits<float>::epsilon() * std::max(max_abs_component(lo0), max_abs_component(hi0)) +
                     std::numeric_limits<float>::min();
   const Vec3 lo = lo0 - Vec3(pad), hi = hi0 + Vec3(pad);
@@ -202,19 +281,50 @@ void watertight_bounds(const RTCBoundsFunctionArguments* args) {
   args->bounds_o->upper_z = hi.z;
 }
 
+// The closest hit among a group's triangles for one ray: the four-wide test on a static
+// mesh's copied vertices, or triangle by triangle at the ray's time on a moving mesh.
+template <bool Moving>
+int closest_in_group(const WatertightGroups& groups, const TriangleGroup4& group, const Vec3& origin,
+                     const RayShear& shear, float time, float t_min, float t_max, float& t, float& u, float& v,
+                     Vec3 (&p)[3]) {
+  if (!Moving) {
+    const int lane = intersect_triangles_watertight4(origin, shear, group.vertex, t_min, t_max, t, u, v);
+    if (lane >= 0)
+      for (int c = 0; c < 3; ++c)
+        p[c] = Vec3(group.vertex[c][0][lane], group.vertex[c][1][lane], group.vertex[c][2][lane]);
+    return lane;
+  }
+  int best = -1;
+  for (uint32_t l = 0; l < group.count; ++l) {
+    Vec3 q[3];
+    triangle_vertices(*groups.mesh, group.triangle[l], time, q);
+    if (!intersect_triangle_watertight(origin, shear, q[0], q[1], q[2], t_min, t_max, t, u, v)) continue;
+    t_max = t;
+    best = int(l);
+    p[0] = q[0], p[1] = q[1], p[2] = q[2];
+  }
+  return best;
+}
+
+// Embree calls these once per group that a ray's traversal reaches.
+template <bool Moving>
 void watertight_intersect(const RTCIntersectFunctionNArguments* args) {
-  const TriangleMesh& mesh = *static_cast<const TriangleMesh*>(args->geometryUserPtr);
+  const WatertightGroups& groups = *static_cast<const WatertightGroups*>(args->geometryUserPtr);
+  const TriangleGroup4& group = groups.groups[args->primID];
   RTCRayHitN* rayhit = args->rayhit;
   RTCRayN* ray = RTCRayHitN_RayN(rayhit, args->N);
   RTCHitN* hit = RTCRayHitN_HitN(rayhit, args->N);
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] != -1) continue;
-    Vec3 p[3];
-    triangle_vertices(mesh, args->primID, RTCRayN_time(ray, args->N, i), p);
+    RayShear scratch;
+    const Vec3 direction = ray_direction(ray, args->N, i);
+    const RayShear& shear = lane_shear(args->context, i, direction, scratch);
     float t, u, v;
-    if (!intersect_triangle_watertight(ray_origin(ray, args->N, i), ray_direction(ray, args->N, i), p[0], p[1], p[2],
-                                       RTCRayN_tnear(ray, args->N, i), RTCRayN_tfar(ray, args->N, i), t, u, v))
-      continue;
+    Vec3 p[3];
+    const int lane = closest_in_group<Moving>(groups, group, ray_origin(ray, args->N, i), shear,
+                                              Moving ? RTCRayN_time(ray, args->N, i) : 0.0f,
+                                              RTCRayN_tnear(ray, args->N, i), RTCRayN_tfar(ray, args->N, i), t, u, v, p);
+    if (lane < 0) continue;
     const Vec3 n = cross(p[1] - p[0], p[2] - p[0]);
     RTCRayN_tfar(ray, args->N, i) = t;
     RTCHitN_Ng_x(hit, args->N, i) = n.x;
@@ -222,34 +332,42 @@ void watertight_intersect(const RTCIntersectFunctionNArguments* args) {
     RTCHitN_Ng_z(hit, args->N, i) = n.z;
     RTCHitN_u(hit, args->N, i) = u;
     RTCHitN_v(hit, args->N, i) = v;
-    RTCHitN_primID(hit, args->N, i) = args->primID;
+    RTCHitN_primID(hit, args->N, i) = group.triangle[lane];  // the mesh's triangle, not the group
     RTCHitN_geomID(hit, args->N, i) = args->geomID;
     RTCHitN_instID(hit, args->N, i, 0) = args->context->instID[0];
   }
 }
 
+template <bool Moving>
 void watertight_occluded(const RTCOccludedFunctionNArguments* args) {
-  const TriangleMesh& mesh = *static_cast<const TriangleMesh*>(args->geometryUserPtr);
+  const WatertightGroups& groups = *static_cast<const WatertightGroups*>(args->geometryUserPtr);
+  const TriangleGroup4& group = groups.groups[args->primID];
   RTCRayN* ray = args->ray;
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] != -1) continue;
+    RayShear scratch;
+    const Vec3 direction = ray_direction(ray, args->N, i);
+    const RayShear& shear = lane_shear(args->context, i, direction, scratch);
+    float t, u, v;
     Vec3 p[3];
-    triangle_vertices(mesh, args->primID, RTCRayN_time(ray, args->N, i), p);
-    float t;
-    if (intersect_triangle_watertight(ray_origin(ray, args->N, i), ray_direction(ray, args->N, i), p[0], p[1], p[2],
-                                      RTCRayN_tnear(ray, args->N, i), RTCRayN_tfar(ray, args->N, i), t))
+    if (closest_in_group<Moving>(groups, group, ray_origin(ray, args->N, i), shear,
+                                 Moving ? RTCRayN_time(ray, args->N, i) : 0.0f, RTCRayN_tnear(ray, args->N, i),
+                                 RTCRayN_tfar(ray, args->N, i), t, u, v, p) >= 0)
       RTCRayN_tfar(ray, args->N, i) = -INFINITY;
   }
 }
 
-void attach_watertight_mesh(RTCDevice device, RTCScene scene, const TriangleMesh& mesh, unsigned geom_id) {
+void attach_watertight_mesh(RTCDevice device, RTCScene scene, const TriangleMesh& mesh, unsigned geom_id,
+                            EmbreeGeometryStore& store) {
+  WatertightGroups& groups = store.emplace_back(group_triangles(mesh));
   RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
-  rtcSetGeometryUserPrimitiveCount(geom, unsigned(mesh.triangle_count()));
-  if (!mesh.positions_end.empty()) rtcSetGeometryTimeStepCount(geom, 2);
-  rtcSetGeometryUserData(geom, const_cast<TriangleMesh*>(&mesh));
+  rtcSetGeometryUserPrimitiveCount(geom, unsigned(groups.groups.size()));
+  const bool moving = !mesh.positions_end.empty();
+  if (moving) rtcSetGeometryTimeStepCount(geom, 2);
+  rtcSetGeometryUserData(geom, &groups);
   rtcSetGeometryBoundsFunction(geom, watertight_bounds, nullptr);
-  rtcSetGeometryIntersectFunction(geom, watertight_intersect);
-  rtcSetGeometryOccludedFunction(geom, watertight_occluded);
+  rtcSetGeometryIntersectFunction(geom, moving ? watertight_intersect<true> : watertight_intersect<false>);
+  rtcSetGeometryOccludedFunction(geom, moving ? watertight_occluded<true> : watertight_occluded<false>);
   rtcCommitGeometry(geom);
   rtcAttachGeometryByID(scene, geom, geom_id);
   rtcReleaseGeometry(geom);
@@ -257,9 +375,9 @@ void attach_watertight_mesh(RTCDevice device, RTCScene scene, const TriangleMesh
 }
 
 void attach_mesh(RTCDevice device, RTCScene scene, const TriangleMesh& mesh, unsigned geom_id,
-                 const EmbreeOptions& options) {
+                 const EmbreeOptions& options, EmbreeGeometryStore& store) {
   if (options.watertight_triangles)
-    attach_watertight_mesh(device, scene, mesh, geom_id);
+    attach_watertight_mesh(device, scene, mesh, geom_id, store);
   else
     attach_triangle_mesh(device, scene, mesh, geom_id);
 }
@@ -287,9 +405,9 @@ RTCScene new_scene(RTCDevice device, const EmbreeOptions& options, size_t triang
 // An instanced mesh's own scene, which every instance of it refers to: its BVH is built
 // once, however many times the mesh is placed. The mesh is geometry 0 there.
 RTCScene build_prototype_scene(RTCDevice device, const TriangleMesh& mesh, const EmbreeOptions& options,
-                               size_t scene_triangles) {
+                               size_t scene_triangles, EmbreeGeometryStore& store) {
   RTCScene handle = new_scene(device, options, scene_triangles);
-  attach_mesh(device, handle, mesh, 0, options);
+  attach_mesh(device, handle, mesh, 0, options, store);
   rtcCommitScene(handle);
   throw_on_embree_error(device, "building an instanced mesh's BVH");
   return handle;
@@ -309,7 +427,14 @@ EmbreeOptions::BuildQuality choose_build_quality(EmbreeOptions::BuildQuality cho
   return EmbreeOptions::BuildQuality::Low;
 }
 
-RTCScene build_embree_scene(RTCDevice device, const Scene& scene, const EmbreeOptions& options) {
+int64_t geometry_store_bytes(const EmbreeGeometryStore& store) {
+  int64_t bytes = 0;
+  for (const WatertightGroups& g : store) bytes += int64_t(g.groups.capacity() * sizeof(TriangleGroup4));
+  return bytes;
+}
+
+RTCScene build_embree_scene(RTCDevice device, const Scene& scene, const EmbreeOptions& options,
+                            EmbreeGeometryStore& store) {
   const size_t triangles = scene.primitive_count();
   RTCScene handle = new_scene(device, options, triangles);
 
@@ -318,7 +443,7 @@ RTCScene build_embree_scene(RTCDevice device, const Scene& scene, const EmbreeOp
   for (unsigned id = 0; id < table.size(); ++id) {
     switch (table[id].kind) {
       case GeometryKind::Triangles:
-        attach_mesh(device, handle, scene.meshes[table[id].index], id, options);
+        attach_mesh(device, handle, scene.meshes[table[id].index], id, options, store);
         break;
       case GeometryKind::Spheres:
         attach_user_geometry(device, handle, scene.spheres, id);
@@ -329,7 +454,7 @@ RTCScene build_embree_scene(RTCDevice device, const Scene& scene, const EmbreeOp
       case GeometryKind::Instance: {
         const MeshInstance& instance = scene.instances[table[id].index];
         RTCScene& prototype = prototypes[instance.mesh];
-        if (!prototype) prototype = build_prototype_scene(device, scene.meshes[instance.mesh], options, triangles);
+        if (!prototype) prototype = build_prototype_scene(device, scene.meshes[instance.mesh], options, triangles, store);
         RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
         rtcSetGeometryInstancedScene(geom, prototype);
         rtcSetGeometryTimeStepCount(geom, 1);
@@ -378,18 +503,19 @@ namespace {
 
 class EmbreeIntersector final : public Intersector {
  public:
-  EmbreeIntersector(const Scene& scene, const EmbreeOptions& options) : scene_(scene) {
+  EmbreeIntersector(const Scene& scene, const EmbreeOptions& options)
+      : scene_(scene), watertight_(options.watertight_triangles) {
     device_ = rtcNewDevice(nullptr);
     if (!device_) throw std::runtime_error("Embree: cannot create a device");
     if (options.build_stats) memory_.attach(device_);
     const auto start = std::chrono::steady_clock::now();
     const double cpu_start = process_cpu_seconds();
-    scene_handle_ = build_embree_scene(device_, scene, options);
+    scene_handle_ = build_embree_scene(device_, scene, options, store_);
     if (options.build_stats) {
       options.build_stats->build_seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       options.build_stats->cpu_seconds = process_cpu_seconds() - cpu_start;
-      options.build_stats->bytes = memory_.bytes.load();
+      options.build_stats->bytes = memory_.bytes.load() + geometry_store_bytes(store_);
       options.build_stats->peak_bytes = memory_.peak_bytes.load();
     }
   }
@@ -400,13 +526,13 @@ class EmbreeIntersector final : public Intersector {
   }
 
   bool intersect(const Ray& r, Hit& hit) const override {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
+    ShearedContext context;
+    if (watertight_) context.set(0, r.direction);
     RTCRayHit rayhit;
     init_ray(r, rayhit.ray);
     rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(scene_handle_, &context, &rayhit);
+    rtcIntersect1(scene_handle_, &context.embree, &rayhit);
     if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
     RawHit raw;
     raw.t = rayhit.ray.tfar;
@@ -420,11 +546,11 @@ class EmbreeIntersector final : public Intersector {
   }
 
   bool occluded(const Ray& r) const override {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
+    ShearedContext context;
+    if (watertight_) context.set(0, r.direction);
     RTCRay ray;
     init_ray(r, ray);
-    rtcOccluded1(scene_handle_, &context, &ray);
+    rtcOccluded1(scene_handle_, &context.embree, &ray);
     return ray.tfar < 0;
   }
 
@@ -451,10 +577,11 @@ class EmbreeIntersector final : public Intersector {
       packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
       packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
     }
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    rtcIntersect16(valid, scene_handle_, &context, &packet);
+    ShearedContext context;
+    context.embree.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    if (watertight_)
+      for (int i = 0; i < 16; ++i) context.set(unsigned(i), rays[i < count ? i : 0].direction);
+    rtcIntersect16(valid, scene_handle_, &context.embree, &packet);
     for (int i = 0; i < count; ++i) {
       found[i] = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
       if (!found[i]) continue;
@@ -468,13 +595,15 @@ class EmbreeIntersector final : public Intersector {
     }
   }
 
-  std::string name() const override { return "embree"; }
+  std::string name() const override { return watertight_ ? "embree" : "embree (native triangles)"; }
 
  private:
   const Scene& scene_;
+  bool watertight_;
   EmbreeMemoryCounter memory_;  // declared before the device, so it outlives it
   RTCDevice device_ = nullptr;
   RTCScene scene_handle_ = nullptr;
+  EmbreeGeometryStore store_;  // declared after the scene handle: released in the destructor first
 };
 
 }  // namespace

@@ -92,7 +92,9 @@ BareEmbreeReplay replay_with_bare_embree(const Scene& scene, const RecordedRays&
   if (!device) throw std::runtime_error("Embree: cannot create a device");
   BareEmbreeReplay result;
   const auto build_start = std::chrono::steady_clock::now();
-  RTCScene handle = build_embree_scene(device, scene, options);
+  EmbreeGeometryStore store;
+  RTCScene handle = build_embree_scene(device, scene, options, store);
+  const bool watertight = options.watertight_triangles;
   result.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count();
 
   // The camera rays flattened, for the one-by-one pass, with what their packet found.
@@ -111,24 +113,24 @@ BareEmbreeReplay replay_with_bare_embree(const Scene& scene, const RecordedRays&
   for (int r = 0; r < std::max(repeats, 1); ++r) {
     closest_s.add(timed_parallel_pass(rays.closest.size(), result.closest, [&](size_t i, uint64_t& hits,
                                                                                    uint64_t& disagree) {
-      RTCIntersectContext context;
-      rtcInitIntersectContext(&context);
+      ShearedContext context;
+      if (watertight) context.set(0, rays.closest[i].direction);
       RTCRayHit rayhit;
       to_embree(rays.closest[i], rayhit.ray);
       rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
       rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-      rtcIntersect1(handle, &context, &rayhit);
+      rtcIntersect1(handle, &context.embree, &rayhit);
       const bool found = rayhit.hit.geomID != RTC_INVALID_GEOMETRY_ID;
       hits += found;
       disagree += found != bool(rays.closest_found[i]);
     }));
     shadow_s.add(timed_parallel_pass(rays.shadow.size(), result.shadow, [&](size_t i, uint64_t& hits,
                                                                                 uint64_t& disagree) {
-      RTCIntersectContext context;
-      rtcInitIntersectContext(&context);
+      ShearedContext context;
+      if (watertight) context.set(0, rays.shadow[i].direction);
       RTCRay ray;
       to_embree(rays.shadow[i], ray);
-      rtcOccluded1(handle, &context, &ray);
+      rtcOccluded1(handle, &context.embree, &ray);
       const bool blocked = ray.tfar < 0;
       hits += blocked;
       disagree += blocked != bool(rays.shadow_blocked[i]);
@@ -157,10 +159,11 @@ BareEmbreeReplay replay_with_bare_embree(const Scene& scene, const RecordedRays&
         packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
         packet.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
       }
-      RTCIntersectContext context;
-      rtcInitIntersectContext(&context);
-      context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-      rtcIntersect16(valid, handle, &context, &packet);
+      ShearedContext context;
+      context.embree.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+      if (watertight)
+        for (int k = 0; k < 16; ++k) context.set(unsigned(k), p.rays[size_t(k < p.count ? k : 0)].direction);
+      rtcIntersect16(valid, handle, &context.embree, &packet);
       for (int k = 0; k < p.count; ++k) {
         const bool found = packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
         hits += found;
@@ -169,13 +172,13 @@ BareEmbreeReplay replay_with_bare_embree(const Scene& scene, const RecordedRays&
     }));
     single_s.add(timed_parallel_pass(primary.size(), result.primary_single, [&](size_t i, uint64_t& hits,
                                                                                     uint64_t& disagree) {
-      RTCIntersectContext context;
-      rtcInitIntersectContext(&context);
+      ShearedContext context;
+      if (watertight) context.set(0, primary[i].direction);
       RTCRayHit rayhit;
       to_embree(primary[i], rayhit.ray);
       rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
       rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-      rtcIntersect1(handle, &context, &rayhit);
+      rtcIntersect1(handle, &context.embree, &rayhit);
       const bool found = rayhit.hit.geomID != RTC_INVALID_GEOMETRY_ID;
       hits += found;
       disagree += found != bool(primary_found[i]);

@@ -6,15 +6,68 @@
 
 #include <atomic>
 #include <cstdint>
+#include <deque>
+#include <vector>
 
 #include "renderer/intersector.h"
+#include "renderer/watertight_triangle.h"
 
 namespace durer {
 
+struct TriangleMesh;
+
+// Watertight mode's user primitives: a mesh's triangles in Morton order of their
+// centroids, cut into groups of four neighbours. Each group is one Embree user primitive,
+// so that the BVH has leaves of four triangles, as Embree's own triangle leaves do, and one
+// callback tests the four together (intersect_triangles_watertight4) from a copy of their
+// vertices laid out axis by axis. Moving meshes keep only the triangle ids and interpolate
+// their vertices per ray.
+struct alignas(16) TriangleGroup4 {
+  float vertex[3][3][4];  // [corner][axis][triangle]; unused triangles are NaN (never hit)
+  uint32_t triangle[4];   // the mesh's triangle ids; unused ones repeat the last
+  uint32_t count;
+};
+
+struct WatertightGroups {
+  const TriangleMesh* mesh = nullptr;
+  std::vector<TriangleGroup4> groups;
+};
+
+// What a built Embree scene refers to beside the Scene: the watertight groups. It must
+// outlive the RTCScene; a deque keeps the groups' addresses fixed as it grows.
+using EmbreeGeometryStore = std::deque<WatertightGroups>;
+
+// Bytes `store` holds (counted with Embree's in EmbreeBuildStats::bytes).
+int64_t geometry_store_bytes(const EmbreeGeometryStore& store);
+
 // Creates, fills and commits an Embree scene on `device`: one triangle geometry per mesh
-// (buffers shared, not copied), user geometries for spheres and cones, with the flags and
-// build quality that `options` asks for. Throws std::runtime_error on an Embree error.
-RTCScene build_embree_scene(RTCDevice device, const Scene& scene, const EmbreeOptions& options);
+// (buffers shared, not copied; or watertight user geometry over them, kept in `store`),
+// user geometries for spheres and cones, with the flags and build quality that `options`
+// asks for. Throws std::runtime_error on an Embree error.
+RTCScene build_embree_scene(RTCDevice device, const Scene& scene, const EmbreeOptions& options,
+                            EmbreeGeometryStore& store);
+
+// The intersect context of every trace of durer's: Embree's, followed by the watertight
+// test's per-ray shear (ray_shear) of up to 16 rays, computed once per ray instead of once
+// per candidate triangle. A callback uses lane i's shear only while the ray it is given
+// still has the direction the shear was computed from; an instance's transform changes the
+// direction, and the callback then computes the shear itself.
+struct ShearedContext {
+  struct Lane {
+    float dx, dy, dz;  // the direction the shear is for (no initialiser: nothing to zero per trace)
+    RayShear shear;
+  };
+  RTCIntersectContext embree;  // first, so that Embree's pointer to it is a pointer to this
+  unsigned count = 0;          // lanes [0, count) are set
+  Lane lanes[16];
+
+  ShearedContext() { rtcInitIntersectContext(&embree); }
+  // Lane `lane` is the ray with `direction`; lanes must be set in order from 0.
+  void set(unsigned lane, const Vec3& direction) {
+    lanes[lane] = {direction.x, direction.y, direction.z, ray_shear(direction)};
+    count = lane + 1;
+  }
+};
 
 // Bytes an Embree device holds, kept up to date by its memory-monitor callback.
 struct EmbreeMemoryCounter {
