@@ -91,9 +91,10 @@ struct SettingOverrides {
         ->check(CLI::IsMember(std::vector<std::string>{"auto", "low", "medium", "high"}));
     app.add_option("--triangles", accel.triangles,
                    "Embree backend's triangle test: watertight (default: durer's watertight test of Woop et al. "
-                   "2013 as Embree user geometry; no ray passes between triangles, even exactly at a shared "
-                   "vertex) or embree (Embree's own robust triangles: faster per ray, but about 1 in 3,000 rays "
-                   "aimed exactly at a vertex passes through; README \"Where methods fail\")")
+                   "2013, four triangles at a time, in Embree's BVH; no ray passes between triangles, even "
+                   "exactly at a shared vertex) or embree (Embree's own robust triangles: about 1.5-2.7x faster "
+                   "per ray, but about 1 in 3,000 rays aimed exactly at a vertex passes through; README \"Where "
+                   "methods fail\")")
         ->check(CLI::IsMember(std::vector<std::string>{"watertight", "embree"}));
     app.add_flag_callback(
         "--watertight", [this] { accel.triangles = "watertight"; },
