@@ -177,8 +177,10 @@ void attach_triangle_mesh(RTCDevice device, RTCScene scene, const TriangleMesh& 
   throw_on_embree_error(device, "attaching a triangle mesh");
 }
 
-// Watertight mode: each triangle is a user primitive whose callbacks run durer's watertight
-// test on the shared buffers (no copy); moving meshes interpolate their two time steps.
+// Watertight mode (durer's default): groups of four neighbouring triangles are Embree user
+// primitives (WatertightGroups, embree_scene.h) whose callbacks run durer's watertight test,
+// four-wide on the groups' copied vertices; moving meshes interpolate their two time steps
+// from the shared buffers, triangle by triangle.
 void triangle_vertices(const TriangleMesh& mesh, unsigned prim, float time, Vec3 (&out)[3]) {
   const uint32_t* idx = &mesh.indices[3 * size_t(prim)];
   for (int k = 0; k < 3; ++k) {
