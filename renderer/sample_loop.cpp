@@ -262,6 +262,9 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
   const auto start = std::chrono::steady_clock::now();
   {
     ProgressReporter reporter(progress, pixels_done, uint64_t(width) * height, rays_done);
+    // On a thread with a worker's large stack: the calling thread traces tiles too, and deep
+    // Whitted recursion must not overflow its (usually 8 MB) stack.
+    run_on_tracing_stack([&] {
     tbb::parallel_for(0, tiles_x * tiles_y, [&](int tile_index) {
       enable_flush_denormals_on_this_thread();
       const int x0 = (tile_index % tiles_x) * tile, y0 = (tile_index / tiles_x) * tile;
@@ -375,6 +378,7 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
       rays_done += tile_counters.total();
       std::lock_guard<std::mutex> lock(counters_mutex);
       totals += tile_counters;
+    });
     });
   }
   if (margin > 0) {

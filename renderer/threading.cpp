@@ -1,7 +1,13 @@
 #include "renderer/threading.h"
 
 #include <pmmintrin.h>
+#include <pthread.h>
 #include <xmmintrin.h>
+
+#include <cstring>
+#include <exception>
+#include <stdexcept>
+#include <string>
 
 #include <tbb/global_control.h>
 #include <tbb/info.h>
@@ -24,10 +30,11 @@ class FlushDenormalsObserver final : public tbb::task_scheduler_observer {
 };
 }  // namespace
 
-// Whitted recursion runs one stack frame pair (trace, shade) per bounce, about 0.5 KB in an
-// optimised build and several times that in debug and sanitizer builds; TBB's default of
-// 4 MB per worker overflows near depth 8,000 (two facing mirrors with Ks = 1). Worker stacks
-// are reserved, not committed, so a large one costs address space only.
+// Whitted recursion runs one stack frame pair (shade, shade_surface) per bounce, about
+// 1.2 KB in an optimised build and several times that in debug and sanitizer builds; TBB's
+// default of 4 MB per worker overflows near depth 3,500 and a main thread's 8 MB near 7,000
+// (two facing mirrors with Ks = 1). Worker stacks are reserved, not committed, so a large one
+// costs address space only.
 constexpr size_t kWorkerStackBytes = size_t(256) << 20;
 
 struct TracingThreads::Impl {
@@ -48,5 +55,33 @@ TracingThreads::TracingThreads(int threads) : impl_(std::make_unique<Impl>()) {
 TracingThreads::~TracingThreads() = default;
 
 int TracingThreads::thread_count() const { return impl_->threads; }
+
+void run_on_tracing_stack(const std::function<void()>& f) {
+  struct Job {
+    const std::function<void()>* f;
+    std::exception_ptr error;
+  } job{&f, nullptr};
+  pthread_attr_t attr;
+  pthread_attr_init(&attr);
+  pthread_attr_setstacksize(&attr, kWorkerStackBytes);
+  pthread_t thread;
+  const int started = pthread_create(
+      &thread, &attr,
+      [](void* arg) -> void* {
+        Job& j = *static_cast<Job*>(arg);
+        enable_flush_denormals_on_this_thread();
+        try {
+          (*j.f)();
+        } catch (...) {
+          j.error = std::current_exception();
+        }
+        return nullptr;
+      },
+      &job);
+  pthread_attr_destroy(&attr);
+  if (started != 0) throw std::runtime_error(std::string("cannot start a tracing thread: ") + std::strerror(started));
+  pthread_join(thread, nullptr);
+  if (job.error) std::rethrow_exception(job.error);
+}
 
 }  // namespace durer

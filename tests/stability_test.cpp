@@ -1,9 +1,6 @@
 // The facts of the stability study (durer-stability, apps/stability_*.h) in a fast form:
 // where a classic method fails, and that durer's choice holds there.
 #include <gtest/gtest.h>
-#include <pthread.h>
-
-#include <functional>
 
 #include "apps/stability_degenerate.h"
 #include "apps/stability_optics.h"
@@ -198,7 +195,9 @@ TEST(Watertightness, four_wide_test_matches_the_scalar_test_bit_for_bit) {
     float t = -1, u = -1, w = -1;
     const int lane = intersect_triangles_watertight4(origin, shear, vertex, 0.0f, INFINITY, t, u, w);
     ASSERT_EQ(lane, best) << i;
-    if (i % 3 == 0) EXPECT_NE(lane, 3) << i;
+    if (i % 3 == 0) {
+      EXPECT_NE(lane, 3) << i;
+    }
     if (lane < 0) continue;
     ++hits;
     aimed_hits += aimed;
@@ -293,30 +292,13 @@ TEST(DeepRecursion, parallel_mirrors_of_ks_0_9_stop_at_the_contribution_threshol
   EXPECT_LT(run.seconds, 5.0);
 }
 
-// Runs `f` on a thread of its own with a stack as large as TracingThreads gives TBB's
-// workers. The thread that calls render_image traces tiles too, on the stack it was started
-// with (8 MB by default): enough for about 17,000 bounces in a release build, not for 10,000
-// in a sanitizer build, whose frames are several times larger.
-void on_thread_with_a_large_stack(const std::function<void()>& f) {
-  pthread_attr_t attr;
-  pthread_attr_init(&attr);
-  pthread_attr_setstacksize(&attr, size_t(256) << 20);
-  pthread_t thread;
-  auto body = [](void* arg) -> void* {
-    (*static_cast<const std::function<void()>*>(arg))();
-    return nullptr;
-  };
-  ASSERT_EQ(pthread_create(&thread, &attr, body, const_cast<std::function<void()>*>(&f)), 0);
-  pthread_join(thread, nullptr);
-  pthread_attr_destroy(&attr);
-}
-
-TEST(DeepRecursion, parallel_mirrors_of_ks_1_reach_depth_10000_without_overflowing_a_worker_stack) {
-  MirrorRun run;
-  on_thread_with_a_large_stack([&] {
-    TracingThreads threads(2);
-    run = run_parallel_mirrors(1.0f, 10000, 4);
-  });
+// On the test's own thread (8 MB of stack, about 7,000 bounces' worth in a release build and
+// far fewer in a sanitizer build): render_image traces on a thread with a worker's stack
+// (run_on_tracing_stack), so the calling thread's stack does not limit the depth. Before
+// that, this crashed at about depth 7,000.
+TEST(DeepRecursion, parallel_mirrors_of_ks_1_reach_depth_10000_without_overflowing_a_stack) {
+  TracingThreads threads(2);
+  const MirrorRun run = run_parallel_mirrors(1.0f, 10000, 4);
   EXPECT_EQ(run.mean_depth, 10000.0);
   EXPECT_EQ(run.nonfinite, 0u);
 }
