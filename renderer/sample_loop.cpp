@@ -265,120 +265,120 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
     // On a thread with a worker's large stack: the calling thread traces tiles too, and deep
     // Whitted recursion must not overflow its (usually 8 MB) stack.
     run_on_tracing_stack([&] {
-    tbb::parallel_for(0, tiles_x * tiles_y, [&](int tile_index) {
-      enable_flush_denormals_on_this_thread();
-      const int x0 = (tile_index % tiles_x) * tile, y0 = (tile_index / tiles_x) * tile;
-      const int x1 = std::min(x0 + tile, width), y1 = std::min(y0 + tile, height);
-      TileBuffer& buffer = buffers[size_t(tile_index)];
-      buffer.init(std::max(0, x0 - margin), std::max(0, y0 - margin), std::min(width, x1 + margin),
-                  std::min(height, y1 + margin));
-      SampleCounts counts;
-      const CameraSampleTracer tracer(camera, integrator, settings, moving, counts);
-      if (settings.pixel_sampling == PixelSampling::Uniform) {
-        // Samples go outer and pixels inner, so that each 4x4 block of camera rays can be
-        // traced as one packet; every pixel still adds its samples in index order.
-        // The packet's arrays are built once per tile: every entry is overwritten before use.
-        Ray rays[Intersector::kPacketSize];
-        SampleContext contexts[Intersector::kPacketSize];
-        CameraSample samples[Intersector::kPacketSize];
-        bool valid[Intersector::kPacketSize];
-        int pixel_x[Intersector::kPacketSize], pixel_y[Intersector::kPacketSize];
-        Hit hits[Intersector::kPacketSize];
-        bool found[Intersector::kPacketSize];
-        for (int s = 0; s < spp; ++s) {
-          for (int by = y0; by < y1; by += 4) {
-            for (int bx = x0; bx < x1; bx += 4) {
-              int count = 0;
-              for (int y = by; y < std::min(by + 4, y1); ++y) {
-                for (int x = bx; x < std::min(bx + 4, x1); ++x) {
-                  SampleContext& context = contexts[count];
-                  context.counters = RayCounters{};
-                  context.rng = Pcg32::for_sample(settings.seed, uint64_t(y) * width + x, uint64_t(s));
-                  const CameraSample c = uniform_camera_sample(settings, x, y, s, spp, moving, context.rng);
-                  samples[count] = c;
-                  context.time = c.time;
-                  valid[count] = camera.generate_ray(c.film_x, c.film_y, c.lens_u, c.lens_v, rays[count]);
-                  rays[count].time = c.time;
-                  // A direction the projection does not cover traces nothing and is black.
-                  if (!valid[count]) rays[count].t_max = -1.0f;
-                  context.counters.primary = valid[count] ? 1 : 0;
-                  pixel_x[count] = x;
-                  pixel_y[count] = y;
-                  ++count;
+      tbb::parallel_for(0, tiles_x * tiles_y, [&](int tile_index) {
+        enable_flush_denormals_on_this_thread();
+        const int x0 = (tile_index % tiles_x) * tile, y0 = (tile_index / tiles_x) * tile;
+        const int x1 = std::min(x0 + tile, width), y1 = std::min(y0 + tile, height);
+        TileBuffer& buffer = buffers[size_t(tile_index)];
+        buffer.init(std::max(0, x0 - margin), std::max(0, y0 - margin), std::min(width, x1 + margin),
+                    std::min(height, y1 + margin));
+        SampleCounts counts;
+        const CameraSampleTracer tracer(camera, integrator, settings, moving, counts);
+        if (settings.pixel_sampling == PixelSampling::Uniform) {
+          // Samples go outer and pixels inner, so that each 4x4 block of camera rays can be
+          // traced as one packet; every pixel still adds its samples in index order.
+          // The packet's arrays are built once per tile: every entry is overwritten before use.
+          Ray rays[Intersector::kPacketSize];
+          SampleContext contexts[Intersector::kPacketSize];
+          CameraSample samples[Intersector::kPacketSize];
+          bool valid[Intersector::kPacketSize];
+          int pixel_x[Intersector::kPacketSize], pixel_y[Intersector::kPacketSize];
+          Hit hits[Intersector::kPacketSize];
+          bool found[Intersector::kPacketSize];
+          for (int s = 0; s < spp; ++s) {
+            for (int by = y0; by < y1; by += 4) {
+              for (int bx = x0; bx < x1; bx += 4) {
+                int count = 0;
+                for (int y = by; y < std::min(by + 4, y1); ++y) {
+                  for (int x = bx; x < std::min(bx + 4, x1); ++x) {
+                    SampleContext& context = contexts[count];
+                    context.counters = RayCounters{};
+                    context.rng = Pcg32::for_sample(settings.seed, uint64_t(y) * width + x, uint64_t(s));
+                    const CameraSample c = uniform_camera_sample(settings, x, y, s, spp, moving, context.rng);
+                    samples[count] = c;
+                    context.time = c.time;
+                    valid[count] = camera.generate_ray(c.film_x, c.film_y, c.lens_u, c.lens_v, rays[count]);
+                    rays[count].time = c.time;
+                    // A direction the projection does not cover traces nothing and is black.
+                    if (!valid[count]) rays[count].t_max = -1.0f;
+                    context.counters.primary = valid[count] ? 1 : 0;
+                    pixel_x[count] = x;
+                    pixel_y[count] = y;
+                    ++count;
+                  }
+                }
+                if (settings.packet_primary_rays) intersector.intersect_packet(rays, count, hits, found);
+                for (int i = 0; i < count; ++i) {
+                  SampleContext& context = contexts[i];
+                  Rgb value(0.0f);
+                  if (valid[i])
+                    value = settings.packet_primary_rays
+                                ? integrator.radiance_from_first_hit(rays[i], found[i] ? &hits[i] : nullptr, context)
+                                : integrator.radiance(rays[i], context);
+                  ++counts.camera_samples;
+                  // A non-finite sample would poison the pixel: count it and keep it out.
+                  if (is_finite(value))
+                    buffer.splat(filter, pixel_x[i], pixel_y[i], samples[i].film_x, samples[i].film_y, value, 1.0f);
+                  else
+                    ++context.counters.nonfinite_samples;
+                  counts.rays += context.counters;
                 }
               }
-              if (settings.packet_primary_rays) intersector.intersect_packet(rays, count, hits, found);
-              for (int i = 0; i < count; ++i) {
-                SampleContext& context = contexts[i];
-                Rgb value(0.0f);
-                if (valid[i])
-                  value = settings.packet_primary_rays
-                              ? integrator.radiance_from_first_hit(rays[i], found[i] ? &hits[i] : nullptr, context)
-                              : integrator.radiance(rays[i], context);
-                ++counts.camera_samples;
-                // A non-finite sample would poison the pixel: count it and keep it out.
-                if (is_finite(value))
-                  buffer.splat(filter, pixel_x[i], pixel_y[i], samples[i].film_x, samples[i].film_y, value, 1.0f);
-                else
-                  ++context.counters.nonfinite_samples;
-                counts.rays += context.counters;
-              }
             }
           }
+        } else if (settings.pixel_sampling == PixelSampling::AdaptiveContrast) {
+          for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x) {
+              AdaptiveContrastPixel pixel(tracer, settings, x, y, uint64_t(y) * width + x);
+              pixel.run([&](float fx, float fy, const Rgb& v, float w) { buffer.splat(filter, x, y, fx, fy, v, w); });
+            }
+        } else {
+          // Variance-based: batches of samples until the pixel's error estimate (from the
+          // sample variance of its luminance) meets the criterion, or the sample cap is reached.
+          const int batch = std::max(2, settings.variance_min_samples);
+          const int cap = std::max(batch, spp);
+          for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x) {
+              const uint64_t pixel = uint64_t(y) * width + x;
+              // Positions from the pixel's (0,2)-sequence: stratified at every sample count,
+              // wherever the pixel stops.
+              const uint64_t scramble = pixel_scramble(settings.seed, pixel);
+              double sum = 0, sum2 = 0;
+              int n = 0;
+              while (n < cap) {
+                const int stop = std::min(cap, n + batch);
+                for (; n < stop; ++n) {
+                  float dx, dy;
+                  sobol_02(uint32_t(n), scramble, dx, dy);
+                  Rgb v;
+                  const bool finite = tracer.trace(pixel, uint64_t(n), float(x) + dx, float(y) + dy, v);
+                  if (!finite) continue;
+                  buffer.splat(filter, x, y, float(x) + dx, float(y) + dy, v, 1.0f);
+                  const double l = luminance(v);
+                  sum += l;
+                  sum2 += l * l;
+                }
+                const double mean = sum / n;
+                const double variance = std::max(0.0, sum2 / n - mean * mean) * n / std::max(1, n - 1);
+                if (variance_converged(settings.variance_criterion, settings.variance_threshold, mean, variance, n)) break;
+              }
+            }
         }
-      } else if (settings.pixel_sampling == PixelSampling::AdaptiveContrast) {
-        for (int y = y0; y < y1; ++y)
-          for (int x = x0; x < x1; ++x) {
-            AdaptiveContrastPixel pixel(tracer, settings, x, y, uint64_t(y) * width + x);
-            pixel.run([&](float fx, float fy, const Rgb& v, float w) { buffer.splat(filter, x, y, fx, fy, v, w); });
-          }
-      } else {
-        // Variance-based: batches of samples until the pixel's error estimate (from the
-        // sample variance of its luminance) meets the criterion, or the sample cap is reached.
-        const int batch = std::max(2, settings.variance_min_samples);
-        const int cap = std::max(batch, spp);
-        for (int y = y0; y < y1; ++y)
-          for (int x = x0; x < x1; ++x) {
-            const uint64_t pixel = uint64_t(y) * width + x;
-            // Positions from the pixel's (0,2)-sequence: stratified at every sample count,
-            // wherever the pixel stops.
-            const uint64_t scramble = pixel_scramble(settings.seed, pixel);
-            double sum = 0, sum2 = 0;
-            int n = 0;
-            while (n < cap) {
-              const int stop = std::min(cap, n + batch);
-              for (; n < stop; ++n) {
-                float dx, dy;
-                sobol_02(uint32_t(n), scramble, dx, dy);
-                Rgb v;
-                const bool finite = tracer.trace(pixel, uint64_t(n), float(x) + dx, float(y) + dy, v);
-                if (!finite) continue;
-                buffer.splat(filter, x, y, float(x) + dx, float(y) + dy, v, 1.0f);
-                const double l = luminance(v);
-                sum += l;
-                sum2 += l * l;
-              }
-              const double mean = sum / n;
-              const double variance = std::max(0.0, sum2 / n - mean * mean) * n / std::max(1, n - 1);
-              if (variance_converged(settings.variance_criterion, settings.variance_threshold, mean, variance, n)) break;
-            }
-          }
-      }
-      if (margin == 0) {
-        // A box filter keeps each sample in its own pixel, so tiles do not overlap: the tile
-        // resolves its pixels itself, in parallel, and no serial merge is needed.
-        for (int ly = 0; ly < buffer.h; ++ly)
-          for (int lx = 0; lx < buffer.w; ++lx)
-            film.at(buffer.x0 + lx, buffer.y0 + ly) = resolve(&buffer.sum[(size_t(ly) * buffer.w + lx) * 4]);
-        std::vector<int64_t>().swap(buffer.sum);
-      }
-      RayCounters& tile_counters = counts.rays;
-      samples_done += counts.camera_samples;
-      pixels_done += uint64_t(x1 - x0) * (y1 - y0);
-      rays_done += tile_counters.total();
-      std::lock_guard<std::mutex> lock(counters_mutex);
-      totals += tile_counters;
-    });
+        if (margin == 0) {
+          // A box filter keeps each sample in its own pixel, so tiles do not overlap: the tile
+          // resolves its pixels itself, in parallel, and no serial merge is needed.
+          for (int ly = 0; ly < buffer.h; ++ly)
+            for (int lx = 0; lx < buffer.w; ++lx)
+              film.at(buffer.x0 + lx, buffer.y0 + ly) = resolve(&buffer.sum[(size_t(ly) * buffer.w + lx) * 4]);
+          std::vector<int64_t>().swap(buffer.sum);
+        }
+        RayCounters& tile_counters = counts.rays;
+        samples_done += counts.camera_samples;
+        pixels_done += uint64_t(x1 - x0) * (y1 - y0);
+        rays_done += tile_counters.total();
+        std::lock_guard<std::mutex> lock(counters_mutex);
+        totals += tile_counters;
+      });
     });
   }
   if (margin > 0) {

@@ -528,8 +528,7 @@ class EmbreeIntersector final : public Intersector {
   }
 
   bool intersect(const Ray& r, Hit& hit) const override {
-    ShearedContext context;
-    if (watertight_) context.set(0, r.direction);
+    ShearedContext context(watertight_, r.direction);
     RTCRayHit rayhit;
     init_ray(r, rayhit.ray);
     rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
@@ -548,8 +547,7 @@ class EmbreeIntersector final : public Intersector {
   }
 
   bool occluded(const Ray& r) const override {
-    ShearedContext context;
-    if (watertight_) context.set(0, r.direction);
+    ShearedContext context(watertight_, r.direction);
     RTCRay ray;
     init_ray(r, ray);
     rtcOccluded1(scene_handle_, &context.embree, &ray);
@@ -579,10 +577,7 @@ class EmbreeIntersector final : public Intersector {
       packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
       packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
     }
-    ShearedContext context;
-    context.embree.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    if (watertight_)
-      for (int i = 0; i < 16; ++i) context.set(unsigned(i), rays[i < count ? i : 0].direction);
+    ShearedContext context(watertight_, rays, count);
     rtcIntersect16(valid, scene_handle_, &context.embree, &packet);
     for (int i = 0; i < count; ++i) {
       found[i] = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;

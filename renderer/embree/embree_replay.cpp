@@ -113,8 +113,7 @@ BareEmbreeReplay replay_with_bare_embree(const Scene& scene, const RecordedRays&
   for (int r = 0; r < std::max(repeats, 1); ++r) {
     closest_s.add(timed_parallel_pass(rays.closest.size(), result.closest, [&](size_t i, uint64_t& hits,
                                                                                    uint64_t& disagree) {
-      ShearedContext context;
-      if (watertight) context.set(0, rays.closest[i].direction);
+      ShearedContext context(watertight, rays.closest[i].direction);
       RTCRayHit rayhit;
       to_embree(rays.closest[i], rayhit.ray);
       rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
@@ -126,8 +125,7 @@ BareEmbreeReplay replay_with_bare_embree(const Scene& scene, const RecordedRays&
     }));
     shadow_s.add(timed_parallel_pass(rays.shadow.size(), result.shadow, [&](size_t i, uint64_t& hits,
                                                                                 uint64_t& disagree) {
-      ShearedContext context;
-      if (watertight) context.set(0, rays.shadow[i].direction);
+      ShearedContext context(watertight, rays.shadow[i].direction);
       RTCRay ray;
       to_embree(rays.shadow[i], ray);
       rtcOccluded1(handle, &context.embree, &ray);
@@ -159,10 +157,7 @@ BareEmbreeReplay replay_with_bare_embree(const Scene& scene, const RecordedRays&
         packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
         packet.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
       }
-      ShearedContext context;
-      context.embree.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-      if (watertight)
-        for (int k = 0; k < 16; ++k) context.set(unsigned(k), p.rays[size_t(k < p.count ? k : 0)].direction);
+      ShearedContext context(watertight, p.rays.data(), p.count);
       rtcIntersect16(valid, handle, &context.embree, &packet);
       for (int k = 0; k < p.count; ++k) {
         const bool found = packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
@@ -172,8 +167,7 @@ BareEmbreeReplay replay_with_bare_embree(const Scene& scene, const RecordedRays&
     }));
     single_s.add(timed_parallel_pass(primary.size(), result.primary_single, [&](size_t i, uint64_t& hits,
                                                                                     uint64_t& disagree) {
-      ShearedContext context;
-      if (watertight) context.set(0, primary[i].direction);
+      ShearedContext context(watertight, primary[i].direction);
       RTCRayHit rayhit;
       to_embree(primary[i], rayhit.ray);
       rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;

@@ -62,6 +62,16 @@ struct ShearedContext {
   Lane lanes[16];
 
   ShearedContext() { rtcInitIntersectContext(&embree); }
+  // One ray; its shear is computed only where watertight callbacks will read it.
+  ShearedContext(bool watertight, const Vec3& direction) : ShearedContext() {
+    if (watertight) set(0, direction);
+  }
+  // A packet of `count` coherent rays, padded to 16 lanes with the first, as the packets are.
+  ShearedContext(bool watertight, const Ray* rays, int count) : ShearedContext() {
+    embree.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    if (watertight)
+      for (int i = 0; i < 16; ++i) set(unsigned(i), rays[i < count ? i : 0].direction);
+  }
   // Lane `lane` is the ray with `direction`; lanes must be set in order from 0.
   void set(unsigned lane, const Vec3& direction) {
     lanes[lane] = {direction.x, direction.y, direction.z, ray_shear(direction)};
