@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <mutex>
 #include <thread>
+#include <unordered_map>
 
 #include <tbb/parallel_for.h>
 
@@ -191,54 +192,89 @@ bool variance_converged(VarianceCriterion criterion, float threshold, double mea
 // Whitted's adaptive supersampling (Whitted 1980, §4): sample the corners of a square of the
 // pixel; where any two differ by more than the threshold, split it into four and sample the
 // new corners, down to max_depth. Each corner sample stands for a quarter of its square's
-// area. Corners sit on a lattice of 2^depth + 1 points per side, which keys their streams.
-class AdaptiveContrastPixel {
+// area. As in Whitted's paper and POV-Ray's +AM2, a corner is traced once and shared by every
+// pixel (and sub-square) it belongs to: corners lie on one lattice over the whole image, of
+// 2^max_depth steps per pixel, and each lattice point's random stream is keyed by the point
+// alone. A flat image thus costs about one sample per pixel, not four, and a tile that traces
+// a point on its border gets the same value as its neighbour, so images do not depend on the
+// tile size or the thread count.
+class ContrastLattice {
  public:
-  AdaptiveContrastPixel(const CameraSampleTracer& tracer, const RenderSettings& s, int x, int y, uint64_t pixel)
-      : tracer_(tracer), s_(s), x_(x), y_(y), pixel_(pixel), n_((1 << s.contrast_max_depth) + 1) {}
+  ContrastLattice(const CameraSampleTracer& tracer, const RenderSettings& s, int x0, int y0, int x1, int y1)
+      : tracer_(tracer),
+        s_(s),
+        steps_(1 << s.contrast_max_depth),
+        row_(uint64_t(s.width) * uint64_t(steps_) + 1),
+        x0_(x0),
+        y0_(y0),
+        corners_w_(x1 - x0 + 1),
+        corners_(size_t(corners_w_) * size_t(y1 - y0 + 1)),
+        corner_done_(corners_.size(), 0) {}
 
+  // Adaptive supersampling of pixel (x, y); splat(fx, fy, value, weight) receives its samples.
   template <typename Splat>
-  void run(Splat&& splat) {
-    const int last = n_ - 1;
-    Rgb c[4] = {at(0, 0), at(last, 0), at(0, last), at(last, last)};
-    cell(0, 0, last, c, 1.0f, splat);
+  void pixel(int x, int y, Splat&& splat) {
+    const int64_t gx = int64_t(x) * steps_, gy = int64_t(y) * steps_;
+    const Rgb c[4] = {at(gx, gy), at(gx + steps_, gy), at(gx, gy + steps_), at(gx + steps_, gy + steps_)};
+    cell(gx, gy, steps_, c, 1.0f, splat);
   }
 
  private:
-  Rgb at(int ix, int iy) {
-    Rgb v;
-    if (!tracer_.trace(pixel_, uint64_t(iy) * n_ + ix, fx(ix), fy(iy), v)) v = Rgb(0.0f);
+  float film(int64_t g) const { return float(double(g) / double(steps_)); }
+
+  // The radiance at lattice point (gx, gy), traced the first time it is asked for.
+  Rgb at(int64_t gx, int64_t gy) {
+    if (gx % steps_ == 0 && gy % steps_ == 0) {
+      const size_t i = size_t(gy / steps_ - y0_) * size_t(corners_w_) + size_t(gx / steps_ - x0_);
+      if (!corner_done_[i]) {
+        corners_[i] = trace(gx, gy);
+        corner_done_[i] = 1;
+      }
+      return corners_[i];
+    }
+    const uint64_t key = uint64_t(gy) * row_ + uint64_t(gx);
+    const auto found = inner_.find(key);
+    if (found != inner_.end()) return found->second;
+    const Rgb v = trace(gx, gy);
+    inner_.emplace(key, v);
     return v;
   }
-  float fx(int ix) const { return float(x_) + float(ix) / float(n_ - 1); }
-  float fy(int iy) const { return float(y_) + float(iy) / float(n_ - 1); }
+  Rgb trace(int64_t gx, int64_t gy) const {
+    Rgb v;
+    if (!tracer_.trace(uint64_t(gy) * row_ + uint64_t(gx), 0, film(gx), film(gy), v)) v = Rgb(0.0f);
+    return v;
+  }
 
   template <typename Splat>
-  void cell(int ix, int iy, int size, const Rgb c[4], float area, Splat& splat) {
+  void cell(int64_t gx, int64_t gy, int size, const Rgb c[4], float area, Splat& splat) {
     float diff = 0;
     for (int i = 0; i < 4; ++i)
       for (int j = i + 1; j < 4; ++j) diff = std::max(diff, max_difference(c[i], c[j]));
     if (size == 1 || diff <= s_.contrast_threshold) {
-      const int xs[4] = {ix, ix + size, ix, ix + size}, ys[4] = {iy, iy, iy + size, iy + size};
-      for (int i = 0; i < 4; ++i) splat(fx(xs[i]), fy(ys[i]), c[i], area * 0.25f);
+      const int64_t xs[4] = {gx, gx + size, gx, gx + size}, ys[4] = {gy, gy, gy + size, gy + size};
+      for (int i = 0; i < 4; ++i) splat(film(xs[i]), film(ys[i]), c[i], area * 0.25f);
       return;
     }
     const int h = size / 2;
-    const Rgb top = at(ix + h, iy), left = at(ix, iy + h), mid = at(ix + h, iy + h), right = at(ix + size, iy + h),
-              bottom = at(ix + h, iy + size);
+    const Rgb top = at(gx + h, gy), left = at(gx, gy + h), mid = at(gx + h, gy + h), right = at(gx + size, gy + h),
+              bottom = at(gx + h, gy + size);
     const Rgb q0[4] = {c[0], top, left, mid}, q1[4] = {top, c[1], mid, right}, q2[4] = {left, mid, c[2], bottom},
               q3[4] = {mid, right, bottom, c[3]};
-    cell(ix, iy, h, q0, area * 0.25f, splat);
-    cell(ix + h, iy, h, q1, area * 0.25f, splat);
-    cell(ix, iy + h, h, q2, area * 0.25f, splat);
-    cell(ix + h, iy + h, h, q3, area * 0.25f, splat);
+    cell(gx, gy, h, q0, area * 0.25f, splat);
+    cell(gx + h, gy, h, q1, area * 0.25f, splat);
+    cell(gx, gy + h, h, q2, area * 0.25f, splat);
+    cell(gx + h, gy + h, h, q3, area * 0.25f, splat);
   }
 
   const CameraSampleTracer& tracer_;
   const RenderSettings& s_;
-  int x_, y_;
-  uint64_t pixel_;
-  int n_;
+  int steps_;     // lattice steps per pixel: 2^max_depth
+  uint64_t row_;  // lattice points per row of the image
+  int x0_, y0_;   // the tile's first pixel
+  int corners_w_;
+  std::vector<Rgb> corners_;  // the tile's pixel corners, dense: every pixel needs its four
+  std::vector<uint8_t> corner_done_;
+  std::unordered_map<uint64_t, Rgb> inner_;  // finer points, only where a pixel subdivides
 };
 
 }  // namespace
@@ -327,11 +363,10 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
             }
           }
         } else if (settings.pixel_sampling == PixelSampling::AdaptiveContrast) {
+          ContrastLattice lattice(tracer, settings, x0, y0, x1, y1);
           for (int y = y0; y < y1; ++y)
-            for (int x = x0; x < x1; ++x) {
-              AdaptiveContrastPixel pixel(tracer, settings, x, y, uint64_t(y) * width + x);
-              pixel.run([&](float fx, float fy, const Rgb& v, float w) { buffer.splat(filter, x, y, fx, fy, v, w); });
-            }
+            for (int x = x0; x < x1; ++x)
+              lattice.pixel(x, y, [&](float fx, float fy, const Rgb& v, float w) { buffer.splat(filter, x, y, fx, fy, v, w); });
         } else {
           // Variance-based: batches of samples until the pixel's error estimate (from the
           // sample variance of its luminance) meets the criterion, or the sample cap is reached.

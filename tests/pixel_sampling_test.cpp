@@ -114,9 +114,29 @@ TEST(PixelSampling, adaptive_contrast_subdivides_only_at_the_edge) {
   RenderStats stats;
   render(scene, 1, &stats);
   const double per_pixel = double(stats.camera_samples) / (32.0 * 32.0);
-  // Flat pixels take their 4 corners; the one column the edge crosses goes 3 levels deep.
-  EXPECT_LT(per_pixel, 6.0);
-  EXPECT_GT(per_pixel, 4.0);
+  // Flat pixels share their corners with their neighbours (about one sample each, 289 per
+  // 16 x 16 tile); the one column the edge crosses goes 3 levels deep.
+  EXPECT_LT(per_pixel, 2.5);
+  EXPECT_GT(per_pixel, 1.0 + 1.0 / 8);
+}
+
+// Whitted's lattice: a corner is traced once for all the pixels that share it, so a flat
+// image takes (w + 1)(h + 1) samples per tile of w x h pixels, whatever the depth allows.
+TEST(PixelSampling, adaptive_contrast_traces_each_shared_corner_once) {
+  Scene scene = edge_scene();
+  scene.meshes.clear();
+  scene.finalize();
+  scene.settings.pixel_sampling = PixelSampling::AdaptiveContrast;
+  scene.settings.contrast_max_depth = 4;
+  scene.settings.width = 40;
+  scene.settings.height = 24;
+  scene.settings.tile_size = 16;
+  RenderStats stats;
+  const Film film = render(scene, 2, &stats);
+  // Tiles of 16 x 16, 16 x 8, 8 x 16 and 8 x 8 pixels: (3 x 2 tiles in all).
+  const uint64_t expected = 2 * (17 * 17) + 2 * (17 * 9) + (9 * 17) + (9 * 9);
+  EXPECT_EQ(stats.camera_samples, expected);
+  EXPECT_EQ(film.at(3, 3).x, 0.0f);
 }
 
 TEST(PixelSampling, adaptive_variance_takes_more_samples_where_the_image_is_noisy) {
