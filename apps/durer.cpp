@@ -51,11 +51,12 @@ struct SettingOverrides {
   bool no_packets = false;
   AccelChoice accel;
   // Distribution ray tracing.
-  std::optional<std::string> pixel_sampling, pixel_pattern, light_sampling, filter, spectral, variance_criterion;
+  std::optional<std::string> pixel_sampling, pixel_pattern, light_sampling, filter, spectral, variance_criterion,
+      contrast_metric;
   bool adaptive_penumbra = false;
   std::optional<int> light_samples;
-  std::optional<double> contrast_threshold, variance_threshold;
-  std::optional<int> contrast_max_depth, variance_min_samples;
+  std::optional<double> contrast_threshold, variance_threshold, contrast_gamma;
+  std::optional<int> contrast_max_depth, variance_min_samples, adaptive_penumbra_level;
   // Camera.
   std::optional<std::string> projection;
   std::optional<double> fov, aperture, focal_distance, dome_tilt;
@@ -110,7 +111,17 @@ struct SettingOverrides {
                    "jittered grid) or sobol (the (0,2)-sequence scrambled per pixel: stratified for any --spp)")
         ->check(CLI::IsMember(std::vector<std::string>{"regular", "random", "stratified", "sobol"}));
     app.add_option("--contrast-threshold", contrast_threshold,
-                   "adaptive-contrast: largest RGB difference between corners left unsplit (default 0.05)");
+                   "adaptive-contrast: largest difference between corners left unsplit, by --contrast-metric "
+                   "(default 0.05)");
+    app.add_option("--contrast-metric", contrast_metric,
+                   "adaptive-contrast: how two corners' colours differ: max (default: the largest of |dr|, |dg|, "
+                   "|db|) or sum (|dr| + |dg| + |db|, POV-Ray's antialiasing threshold: +A0.3 is "
+                   "--contrast-threshold 0.3 --contrast-metric sum)")
+        ->check(CLI::IsMember(std::vector<std::string>{"max", "sum"}));
+    app.add_option("--contrast-gamma", contrast_gamma,
+                   "adaptive-contrast: compare corners as colour^(1/gamma), so that dark edges are refined as a "
+                   "display shows them (default 1: linear radiance; POV-Ray's Antialias_Gamma is 2.5)")
+        ->check(CLI::PositiveNumber);
     app.add_option("--contrast-max-depth", contrast_max_depth,
                    "adaptive-contrast: deepest subdivision, 4^depth cells per pixel (default 3)");
     app.add_option("--variance-criterion", variance_criterion,
@@ -139,6 +150,10 @@ struct SettingOverrides {
     app.add_flag("--adaptive-penumbra", adaptive_penumbra,
                  "Trace 4 corner shadow rays per area light first and the rest only where they disagree "
                  "(penumbrae); the summary reports the rays saved");
+    app.add_option("--adaptive-penumbra-level", adaptive_penumbra_level,
+                   "With --adaptive-penumbra: trace a (2^level + 1)^2 grid of shadow rays first instead of the 4 "
+                   "corners, POV-Ray's \"adaptive level\" (default 0; 1 or 2 catch an occluder that hides the "
+                   "middle of the light but none of its corners)");
     app.add_option("--projection", projection,
                    "Camera projection: perspective (default), fisheye (equidistant, --fov up to 360), "
                    "equirectangular (the whole sphere) or dome (an OMNIMAX-style fisheye tilted up by --dome-tilt)")
@@ -187,10 +202,15 @@ struct SettingOverrides {
     if (filter) parse_reconstruction_filter(*filter, s.filter);
     if (spectral) parse_spectral_mode(*spectral, s.spectral);
     if (adaptive_penumbra) s.adaptive_penumbra = true;
+    if (adaptive_penumbra_level) s.adaptive_penumbra_level = *adaptive_penumbra_level;
+    if (s.adaptive_penumbra_level < 0 || s.adaptive_penumbra_level > 5)
+      throw std::invalid_argument("--adaptive-penumbra-level must be in [0, 5]");
     if (light_samples) s.light_samples = *light_samples;
     if (contrast_threshold) s.contrast_threshold = float(*contrast_threshold);
     if (variance_threshold) s.variance_threshold = float(*variance_threshold);
     if (variance_criterion) parse_variance_criterion(*variance_criterion, s.variance_criterion);
+    if (contrast_metric) parse_contrast_metric(*contrast_metric, s.contrast_metric);
+    if (contrast_gamma) s.contrast_gamma = float(*contrast_gamma);
     if (contrast_max_depth) s.contrast_max_depth = *contrast_max_depth;
     if (variance_min_samples) s.variance_min_samples = *variance_min_samples;
     if (s.contrast_max_depth < 0 || s.contrast_max_depth > 8)
@@ -285,8 +305,12 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
   if (s.pixel_sampling == PixelSampling::AdaptiveVariance)
     meta.strings["durer:variance_criterion"] =
         fmt::format("{} {}", variance_criterion_name(s.variance_criterion), s.variance_threshold);
+  if (s.pixel_sampling == PixelSampling::AdaptiveContrast)
+    meta.strings["durer:contrast"] = fmt::format("{} {} depth {} gamma {}", contrast_metric_name(s.contrast_metric),
+                                                 s.contrast_threshold, s.contrast_max_depth, s.contrast_gamma);
   meta.strings["durer:light_sampling"] = sample_pattern_name(s.light_pattern);
-  meta.strings["durer:adaptive_penumbra"] = s.adaptive_penumbra ? "on" : "off";
+  meta.strings["durer:adaptive_penumbra"] =
+      s.adaptive_penumbra ? fmt::format("on, level {}", s.adaptive_penumbra_level) : "off";
   if (s.light_samples > 0) meta.strings["durer:light_samples"] = std::to_string(s.light_samples);
   meta.strings["durer:filter"] = reconstruction_filter_name(s.filter);
   meta.strings["durer:spectral"] = renders_spectrally(scene, s) ? "on" : "off";

@@ -287,13 +287,19 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
     if (rs.light_pattern == SamplePattern::Sobol)
       r.fail("light_sampling", "sobol is a pixel pattern; lights take regular, random or stratified");
     choice("variance_criterion", parse_variance_criterion, rs.variance_criterion, "neyman, relative");
+    choice("contrast_metric", parse_contrast_metric, rs.contrast_metric, "max, sum");
     choice("filter", parse_reconstruction_filter, rs.filter, "box, gaussian");
     choice("spectral", parse_spectral_mode, rs.spectral, "auto, on, off");
     rs.adaptive_penumbra = r.boolean(s, "adaptive_penumbra", rs.adaptive_penumbra);
+    rs.adaptive_penumbra_level = r.integer(s, "adaptive_penumbra_level", rs.adaptive_penumbra_level);
+    if (rs.adaptive_penumbra_level < 0 || rs.adaptive_penumbra_level > 5)
+      r.fail("adaptive_penumbra_level", "must be in [0, 5]");
     rs.light_samples = r.integer(s, "light_samples", rs.light_samples);
     if (rs.light_samples < 0 || rs.light_samples > 1024) r.fail("light_samples", "must be in [0, 1024] (0: each light's own)");
     rs.contrast_threshold = r.real(s, "contrast_threshold", rs.contrast_threshold);
     rs.contrast_max_depth = r.integer(s, "contrast_max_depth", rs.contrast_max_depth);
+    rs.contrast_gamma = r.real(s, "contrast_gamma", rs.contrast_gamma);
+    if (!(rs.contrast_gamma > 0)) r.fail("contrast_gamma", "must be positive");
     rs.variance_threshold = r.real(s, "variance_threshold", rs.variance_threshold);
     rs.variance_min_samples = r.integer(s, "variance_min_samples", rs.variance_min_samples);
     if (rs.contrast_max_depth < 0 || rs.contrast_max_depth > 8) r.fail("contrast_max_depth", "must be in [0, 8]");

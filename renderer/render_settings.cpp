@@ -37,6 +37,15 @@ const char* variance_criterion_name(VarianceCriterion c) {
   return c == VarianceCriterion::Neyman ? "neyman" : "relative";
 }
 
+bool parse_contrast_metric(const std::string& name, ContrastMetric& out) {
+  if (name == "max") out = ContrastMetric::Max;
+  else if (name == "sum") out = ContrastMetric::Sum;
+  else return false;
+  return true;
+}
+
+const char* contrast_metric_name(ContrastMetric m) { return m == ContrastMetric::Max ? "max" : "sum"; }
+
 bool parse_spectral_mode(const std::string& name, SpectralMode& out) {
   if (name == "auto") out = SpectralMode::Auto;
   else if (name == "on") out = SpectralMode::On;

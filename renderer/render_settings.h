@@ -27,6 +27,12 @@ enum class VarianceCriterion {
   Relative,  // standard error < threshold * (mean + 0.01)
 };
 
+// How adaptive-contrast sampling measures the difference between two corners.
+enum class ContrastMetric {
+  Max,  // the largest of |dr|, |dg|, |db|
+  Sum,  // |dr| + |dg| + |db|: POV-Ray's antialiasing threshold, so +A0.3 is threshold 0.3 here
+};
+
 enum class ReconstructionFilter {
   Box,       // each sample counts for its own pixel only
   Gaussian,  // radius 1.5 pixels, standard deviation 0.5 pixel, truncated and renormalised
@@ -50,7 +56,11 @@ struct RenderSettings {
   // Anti-aliasing.
   PixelSampling pixel_sampling = PixelSampling::Uniform;
   SamplePattern pixel_pattern = SamplePattern::Stratified;  // one sample: the centre, unless Random
-  float contrast_threshold = 0.05f;  // AdaptiveContrast: subdivide where corners differ more (max RGB)
+  float contrast_threshold = 0.05f;  // AdaptiveContrast: subdivide where corners differ more
+  ContrastMetric contrast_metric = ContrastMetric::Max;  // AdaptiveContrast: how "differ" is measured
+  // AdaptiveContrast: corners are compared as c^(1/gamma), so that dark edges, which a display
+  // brightens, are refined as much as bright ones (POV-Ray's Antialias_Gamma; 1: linear).
+  float contrast_gamma = 1.0f;
   int contrast_max_depth = 3;        // AdaptiveContrast: at most 4^depth cells per pixel
   VarianceCriterion variance_criterion = VarianceCriterion::Neyman;  // AdaptiveVariance: when to stop
   float variance_threshold = 0.005f;  // AdaptiveVariance: the criterion's threshold
@@ -60,6 +70,9 @@ struct RenderSettings {
   // Area lights.
   SamplePattern light_pattern = SamplePattern::Stratified;
   bool adaptive_penumbra = false;
+  // The grid's first 2^level x 2^level sub-grids are split whatever their corners say, so that
+  // (2^level + 1)^2 rays go first: POV-Ray's "adaptive level" (0: the four corners only).
+  int adaptive_penumbra_level = 0;
   int light_samples = 0;  // > 0: shadow rays per area light for every light, overriding each one's own N
 
   SpectralMode spectral = SpectralMode::Auto;
@@ -78,6 +91,8 @@ bool parse_pixel_sampling(const std::string& name, PixelSampling& out);     // u
 bool parse_reconstruction_filter(const std::string& name, ReconstructionFilter& out);  // box|gaussian
 bool parse_variance_criterion(const std::string& name, VarianceCriterion& out);  // neyman|relative
 const char* variance_criterion_name(VarianceCriterion c);
+bool parse_contrast_metric(const std::string& name, ContrastMetric& out);  // max|sum
+const char* contrast_metric_name(ContrastMetric m);
 bool parse_spectral_mode(const std::string& name, SpectralMode& out);       // auto|on|off
 const char* spectral_mode_name(SpectralMode m);
 const char* sample_pattern_name(SamplePattern p);

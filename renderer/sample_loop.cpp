@@ -173,7 +173,12 @@ class CameraSampleTracer {
   SampleCounts& counts_;
 };
 
-float max_difference(const Rgb& a, const Rgb& b) { return max_abs_component(a - b); }
+// The difference between two corners' colours that adaptive-contrast sampling thresholds.
+float contrast(ContrastMetric metric, const Rgb& a, const Rgb& b) {
+  const Rgb d = a - b;
+  if (metric == ContrastMetric::Sum) return std::abs(d.x) + std::abs(d.y) + std::abs(d.z);
+  return max_abs_component(d);
+}
 
 // Whether a pixel of n samples with luminance mean `mean` and sample variance `variance` has
 // enough of them.
@@ -245,11 +250,19 @@ class ContrastLattice {
     return v;
   }
 
+  // A colour as the contrast test sees it: c^(1/gamma) per channel (negative values kept at 0).
+  Rgb encoded(const Rgb& c) const {
+    if (s_.contrast_gamma == 1.0f) return c;
+    const float e = 1.0f / s_.contrast_gamma;
+    return Rgb(std::pow(std::max(0.0f, c.x), e), std::pow(std::max(0.0f, c.y), e), std::pow(std::max(0.0f, c.z), e));
+  }
+
   template <typename Splat>
   void cell(int64_t gx, int64_t gy, int size, const Rgb c[4], float area, Splat& splat) {
+    const Rgb e[4] = {encoded(c[0]), encoded(c[1]), encoded(c[2]), encoded(c[3])};
     float diff = 0;
     for (int i = 0; i < 4; ++i)
-      for (int j = i + 1; j < 4; ++j) diff = std::max(diff, max_difference(c[i], c[j]));
+      for (int j = i + 1; j < 4; ++j) diff = std::max(diff, contrast(s_.contrast_metric, e[i], e[j]));
     if (size == 1 || diff <= s_.contrast_threshold) {
       const int64_t xs[4] = {gx, gx + size, gx, gx + size}, ys[4] = {gy, gy, gy + size, gy + size};
       for (int i = 0; i < 4; ++i) splat(film(xs[i]), film(ys[i]), c[i], area * 0.25f);

@@ -30,17 +30,34 @@ POV_LADDER = [("no AA, 5x5", None, 3, 5, 1), ("+A0.3, 5x5", 0.3, 3, 5, 1),
 # 256 spp: two independent 16-spp references differ by RMSE 0.0040 (display space), a noise floor
 # that would count against every durer setting; at 256 spp it is about 4x lower.
 DURER_REFERENCE = ("reference", ["--pixel-sampling", "uniform", "--spp", "256", "--light-sampling", "stratified"], 64)
+# Whitted's adaptive supersampling with POV-Ray's measure of contrast; the threshold follows.
+# POV-Ray compares colours after its Antialias_Gamma of 2.5 (colour^(1/2.5)), so dark edges are
+# refined as a display shows them.
+CONTRAST = ["--pixel-sampling", "adaptive-contrast", "--contrast-metric", "sum", "--contrast-gamma", "2.5",
+            "--contrast-threshold"]
+
+
+def regular_light(level):
+    """POV-Ray's area light: a regular grid (no jitter), adaptive from (2^level + 1)^2 rays."""
+    return ["--light-sampling", "regular", "--adaptive-penumbra", "--adaptive-penumbra-level", str(level)]
+
+
+# A second durer reference made as POV-Ray's is: the same adaptive lattice and regular light grid
+# at stricter settings (sum 0.01, depth 4, a 32 x 32 grid at adaptive level 3: lights take at most 1,024). Cheap settings then share its
+# lattice points at edges, as POV-Ray's share its reference's, so this measure treats both alike.
+DURER_LATTICE_REFERENCE = ("lattice reference", [*CONTRAST, "0.01", "--contrast-max-depth", "4", *regular_light(3)], 1024)
 DURER_LADDER = [
     ("1 spp, 9 light", ["--spp", "1"], 9),
-    ("contrast 0.3, 81 light, penumbra", ["--pixel-sampling", "adaptive-contrast", "--contrast-threshold", "0.3", "--adaptive-penumbra"], 81),
     ("4 spp, 16 light, penumbra", ["--spp", "4", "--adaptive-penumbra"], 16),
-    ("contrast 0.1, 81 light, penumbra", ["--pixel-sampling", "adaptive-contrast", "--contrast-threshold", "0.1", "--adaptive-penumbra"], 81),
-    # Matched to POV-Ray's settings: its area-light grid is regular (no jitter), so durer's is too.
-    ("1 spp, 5x5 regular light, penumbra", ["--spp", "1", "--light-sampling", "regular", "--adaptive-penumbra"], 25),
-    ("contrast 0.3, 9x9 regular light, penumbra", ["--pixel-sampling", "adaptive-contrast", "--contrast-threshold", "0.3",
-                                                   "--light-sampling", "regular", "--adaptive-penumbra"], 81),
-    ("contrast 0.1, 17x17 regular light, penumbra", ["--pixel-sampling", "adaptive-contrast", "--contrast-threshold", "0.1",
-                                                     "--light-sampling", "regular", "--adaptive-penumbra"], 289),
+    ("sum 0.3, 81 light, penumbra", [*CONTRAST, "0.3", "--adaptive-penumbra"], 81),
+    ("sum 0.1, 81 light, penumbra", [*CONTRAST, "0.1", "--adaptive-penumbra"], 81),
+    # Matched to POV-Ray's rows: its antialiasing threshold is the sum |dr| + |dg| + |db|
+    # (--contrast-metric sum), +Rn is the depth, and its area light is a regular grid (no
+    # jitter) with the same adaptive level.
+    ("1 spp, 5x5 regular light, level 1", ["--spp", "1", *regular_light(1)], 25),
+    ("sum 0.3, 5x5 regular light, level 1", [*CONTRAST, "0.3", *regular_light(1)], 25),
+    ("sum 0.3, 9x9 regular light, level 1", [*CONTRAST, "0.3", *regular_light(1)], 81),
+    ("sum 0.1 depth 4, 17x17 regular light, level 2", [*CONTRAST, "0.1", "--contrast-max-depth", "4", *regular_light(2)], 289),
 ]
 
 
@@ -93,26 +110,34 @@ def main():
     ap.add_argument("--csv", default="povray_vs_durer.csv")
     ap.add_argument("--chart", default="assets/readme/povray_vs_durer.png")
     ap.add_argument("--plot-only", action="store_true")
+    ap.add_argument("--lattice-reference", action="store_true",
+                    help="also measure durer against a reference made as POV-Ray's (adds minutes)")
     args = ap.parse_args()
     if not args.plot_only:
         work = tempfile.mkdtemp(prefix="durer-pov-")
         rows = []
-        for renderer, ref_setting, ladder, make in [
-                ("POV-Ray 3.7", POV_REFERENCE, POV_LADDER, lambda s, o: pov_cmd(s, args.size, o)),
-                ("durer", DURER_REFERENCE, DURER_LADDER, lambda s, o: durer_cmd(args.durer, s, args.size, o, work))]:
-            ref = os.path.join(work, renderer.split()[0] + "_ref.png")
-            rw, rc = timed(make(ref_setting, ref))
-            print(f"{renderer} reference: wall {rw:.2f} s, cpu {rc:.2f} s", flush=True)
+        for renderer, ref_settings, ladder, make in [
+                ("POV-Ray 3.7", [("", POV_REFERENCE)], POV_LADDER, lambda s, o: pov_cmd(s, args.size, o)),
+                ("durer", [(" (vs 256-spp reference)", DURER_REFERENCE)] +
+                 ([(" (vs lattice reference, as POV-Ray's)", DURER_LATTICE_REFERENCE)] if args.lattice_reference else []),
+                 DURER_LADDER, lambda s, o: durer_cmd(args.durer, s, args.size, o, work))]:
+            refs = []
+            for suffix, ref_setting in ref_settings:
+                ref = os.path.join(work, f"{renderer.split()[0]}_ref{len(refs)}.png")
+                rw, rc = timed(make(ref_setting, ref))
+                print(f"{renderer}{suffix} reference: wall {rw:.2f} s, cpu {rc:.2f} s", flush=True)
+                refs.append((suffix, ref))
             for setting in ladder:
                 out = os.path.join(work, "test.png")
                 runs = [timed(make(setting, out)) for _ in range(args.runs)]
-                rmse, rel = diff(args.durer, ref, out)
-                row = {"renderer": renderer, "setting": setting[0], "size": args.size,
-                       "wall_s_median": round(statistics.median(r[0] for r in runs), 3),
-                       "cpu_s_median": round(statistics.median(r[1] for r in runs), 3),
-                       "rmse_display": rmse, "relative_mse_display": rel}
-                print(",".join(str(v) for v in row.values()), flush=True)
-                rows.append(row)
+                for suffix, ref in refs:
+                    rmse, rel = diff(args.durer, ref, out)
+                    row = {"renderer": renderer + suffix, "setting": setting[0], "size": args.size,
+                           "wall_s_median": round(statistics.median(r[0] for r in runs), 3),
+                           "cpu_s_median": round(statistics.median(r[1] for r in runs), 3),
+                           "rmse_display": rmse, "relative_mse_display": rel}
+                    print(",".join(str(v) for v in row.values()), flush=True)
+                    rows.append(row)
         with open(args.csv, "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
             w.writeheader()

@@ -156,16 +156,18 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
     // without shadow rays; one whose corners disagree is split in four (sharing edges), down
     // to neighbouring strata, which are all traced. Where the light is wholly visible or
     // wholly hidden, 4 rays stand for N; in a penumbra, the rays follow the shadow's edge
-    // across the light.
+    // across the light. Rectangles above `adaptive_penumbra_level` are split whatever their
+    // corners say (POV-Ray's "adaptive n": (2^n + 1)^2 rays first), which catches an occluder
+    // that hides the middle of the light but none of its corners.
     int8_t known[kMaxSamples];  // -1 untested; 0 blocked, 1 visible (traced); 2, 3 the same, inferred
     std::fill(known, known + count, int8_t(-1));
     if (options_.adaptive_penumbra && count >= 8 && square) {
       struct Rect {
-        int x0, y0, x1, y1;
+        int x0, y0, x1, y1, level;
       };
       Rect stack[4 * 16 + 1];  // depth first: at most 3 siblings waiting per level, log2(32) levels
       int top = 0;
-      stack[top++] = {0, 0, grid - 1, grid - 1};
+      stack[top++] = {0, 0, grid - 1, grid - 1, 0};
       while (top > 0) {
         const Rect r = stack[--top];
         const int corners[4] = {r.y0 * grid + r.x0, r.y0 * grid + r.x1, r.y1 * grid + r.x0, r.y1 * grid + r.x1};
@@ -178,7 +180,7 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
           if (known[c] < 0) known[c] = visible(c) ? 1 : 0;
           (known[c] & 1 ? any_lit : any_blocked) = true;
         }
-        if (all_usable && !(any_lit && any_blocked)) {
+        if (all_usable && !(any_lit && any_blocked) && r.level >= options_.adaptive_penumbra_level) {
           const int8_t inferred = any_lit ? 3 : 2;
           for (int y = r.y0; y <= r.y1; ++y)
             for (int x = r.x0; x <= r.x1; ++x) {
@@ -196,7 +198,7 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
         for (int j = 0; j < (split_y ? 2 : 1); ++j)
           for (int i = 0; i < (split_x ? 2 : 1); ++i)
             stack[top++] = {split_x ? xs[i] : r.x0, split_y ? ys[j] : r.y0, split_x ? xs[i + 1] : r.x1,
-                            split_y ? ys[j + 1] : r.y1};
+                            split_y ? ys[j + 1] : r.y1, r.level + 1};
       }
     }
     // Emissive triangles are geometry that mirror and glossy rays see; their highlight comes

@@ -27,6 +27,7 @@ struct WhittedOptions {
   // visibility. A scene without area lights pays nothing for either.
   SamplePattern light_pattern = SamplePattern::Stratified;
   bool adaptive_penumbra = false;
+  int adaptive_penumbra_level = 0;  // (2^level + 1)^2 rays first, as POV-Ray's "adaptive level"
   int light_samples = 0;  // > 0: overrides every area light's own sample count
 
   static WhittedOptions from(const RenderSettings& settings) {
@@ -35,6 +36,7 @@ struct WhittedOptions {
     o.min_contribution = settings.min_contribution;
     o.light_pattern = settings.light_pattern;
     o.adaptive_penumbra = settings.adaptive_penumbra;
+    o.adaptive_penumbra_level = settings.adaptive_penumbra_level;
     o.light_samples = settings.light_samples;
     return o;
   }

@@ -307,6 +307,57 @@ TEST(AreaLight, adaptive_penumbra_traces_fewer_than_n_rays_inside_a_penumbra) {
   std::printf("penumbra point, 17x17 light: %llu of 289 shadow rays traced\n", (unsigned long long)traced);
 }
 
+// Adaptive penumbra sampling's failure case: a small occluder that hides the middle of the
+// light but none of its corner strata. From the four corners alone the point looks wholly lit;
+// POV-Ray's "adaptive 1" (a 3 x 3 grid of rays first) sees the occluder and finds its shadow.
+TEST(AreaLight, adaptive_penumbra_level_finds_an_occluder_the_corners_miss) {
+  Scene scene;
+  Material white;
+  white.kd = 1;
+  scene.materials.push_back(white);
+  scene.spheres.push_back({{0, 0, 2}, 0.15f, 0, false});  // hides the middle of the light
+  AreaLight light;
+  light.shape = AreaLight::Shape::Quad;
+  light.center = {-0.5f, -0.5f, 4};  // the corner
+  light.edge_u = {0, 1, 0};
+  light.edge_v = {1, 0, 0};  // edge_u x edge_v points down, at the floor
+  light.radiance = Rgb(1.0f);
+  light.samples = 81;  // 9 x 9
+  scene.area_lights.push_back(light);
+  scene.finalize();
+  TracingThreads threads(1);
+  const auto intersector = make_embree_intersector(scene);
+  Hit hit;
+  hit.point = {0, 0, 0};
+  hit.geometric_normal = hit.shading_normal = {0, 0, 1};
+  hit.offset_scale = kRelativeOffset * 4;
+  const Vec3 up(0, 0, 1);
+  WhittedOptions options;
+  options.light_pattern = SamplePattern::Regular;
+  auto lighting = [&](bool adaptive, int level, SampleContext& context) {
+    options.adaptive_penumbra = adaptive;
+    options.adaptive_penumbra_level = level;
+    const WhittedIntegrator integrator(scene, *intersector, options);
+    return integrator.surface_lighting(hit, white, up, up, 0, context).x;
+  };
+  SampleContext full_context, corners_context, level1_context;
+  const float full = lighting(false, 0, full_context);
+  const float corners = lighting(true, 0, corners_context);
+  const float level1 = lighting(true, 1, level1_context);
+  SampleContext unoccluded_context;
+  scene.spheres.clear();
+  scene.finalize();
+  const auto empty = make_embree_intersector(scene);
+  const float open = WhittedIntegrator(scene, *empty, options).surface_lighting(hit, white, up, up, 0, unoccluded_context).x;
+  EXPECT_LT(full, 0.9f * open) << "the occluder casts a shadow on the point";
+  EXPECT_EQ(corners_context.counters.shadow, 4u) << "the four corners agree";
+  EXPECT_FLOAT_EQ(corners, open) << "and the point is wrongly taken as wholly lit";
+  EXPECT_FLOAT_EQ(level1, full) << "the 3 x 3 first rays see the occluder; the shadow is found exactly";
+  EXPECT_LT(level1_context.counters.shadow, 81u);
+  std::printf("occluded middle: full %.4f, corners only %.4f, level 1 %.4f (%llu of 81 rays)\n", full, corners, level1,
+              (unsigned long long)level1_context.counters.shadow);
+}
+
 TEST(AreaLight, adaptive_penumbra_sampling_saves_shadow_rays_outside_penumbrae_and_keeps_the_image) {
   Scene scene;
   scene.materials.push_back(Material{});

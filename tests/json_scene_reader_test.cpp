@@ -305,6 +305,17 @@ TEST(JsonSceneReader, sampling_choices_are_read_and_sobol_is_for_pixels_only) {
   expect_error_at_path(R"({"render": {"light_sampling": "sobol"}})", "scene.render.light_sampling", "pixel pattern");
   expect_error_at_path(R"({"render": {"variance_criterion": "strict"}})", "scene.render.variance_criterion",
                        "unknown value 'strict'");
+  const Scene contrast = read_json_scene(
+      R"({"render": {"pixel_sampling": "adaptive-contrast", "contrast_metric": "sum", "contrast_threshold": 0.3,
+                     "contrast_gamma": 2.5, "adaptive_penumbra": true, "adaptive_penumbra_level": 2}})",
+      "contrast.json");
+  EXPECT_EQ(contrast.settings.contrast_metric, durer::ContrastMetric::Sum);
+  EXPECT_FLOAT_EQ(contrast.settings.contrast_gamma, 2.5f);
+  EXPECT_EQ(contrast.settings.adaptive_penumbra_level, 2);
+  expect_error_at_path(R"({"render": {"contrast_gamma": 0}})", "scene.render.contrast_gamma", "must be positive");
+  expect_error_at_path(R"({"render": {"adaptive_penumbra_level": 6}})", "scene.render.adaptive_penumbra_level",
+                       "must be in [0, 5]");
+  expect_error_at_path(R"({"render": {"contrast_metric": "l2"}})", "scene.render.contrast_metric", "unknown value 'l2'");
 }
 
 TEST(JsonSceneReader, non_positive_resolution_is_an_error_naming_the_path) {

@@ -139,6 +139,37 @@ TEST(PixelSampling, adaptive_contrast_traces_each_shared_corner_once) {
   EXPECT_EQ(film.at(3, 3).x, 0.0f);
 }
 
+// The white edge differs from black by 1 in each channel: 1 by the largest channel, 3 by
+// POV-Ray's sum. A threshold of 2 splits it under the sum and leaves it alone under the max.
+TEST(PixelSampling, adaptive_contrast_metric_sum_is_povrays_threshold) {
+  Scene scene = edge_scene();
+  scene.settings.pixel_sampling = PixelSampling::AdaptiveContrast;
+  scene.settings.contrast_threshold = 2.0f;
+  RenderStats max_stats, sum_stats;
+  scene.settings.contrast_metric = ContrastMetric::Max;
+  render(scene, 1, &max_stats);
+  scene.settings.contrast_metric = ContrastMetric::Sum;
+  render(scene, 1, &sum_stats);
+  EXPECT_EQ(max_stats.camera_samples, uint64_t(4 * 17 * 17)) << "no pixel splits";
+  EXPECT_GT(sum_stats.camera_samples, max_stats.camera_samples + 32 * 8) << "the edge's column splits";
+}
+
+// A dark edge: 0.01 against black differs by 0.01 in linear radiance, under the threshold of
+// 0.05, but by 0.01^(1/2.5) = 0.16 as POV-Ray's Antialias_Gamma of 2.5 sees it.
+TEST(PixelSampling, adaptive_contrast_gamma_refines_dark_edges) {
+  Scene scene = edge_scene();
+  scene.materials[0].emission = Rgb(0.01f);
+  scene.finalize();
+  scene.settings.pixel_sampling = PixelSampling::AdaptiveContrast;
+  scene.settings.contrast_threshold = 0.05f;
+  RenderStats linear_stats, gamma_stats;
+  render(scene, 1, &linear_stats);
+  scene.settings.contrast_gamma = 2.5f;
+  render(scene, 1, &gamma_stats);
+  EXPECT_EQ(linear_stats.camera_samples, uint64_t(4 * 17 * 17)) << "no pixel splits";
+  EXPECT_GT(gamma_stats.camera_samples, linear_stats.camera_samples + 32 * 8) << "the edge's column splits";
+}
+
 TEST(PixelSampling, adaptive_variance_takes_more_samples_where_the_image_is_noisy) {
   Scene scene = edge_scene();
   scene.settings.pixel_sampling = PixelSampling::AdaptiveVariance;
