@@ -299,6 +299,7 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
   meta.strings["durer:min_contribution"] = fmt::format("{}", s.min_contribution);
   meta.strings["durer:accel"] = intersector->name();
   meta.strings["durer:render_time_s"] = fmt::format("{:.3f}", stats.seconds);
+  meta.strings["durer:render_cpu_s"] = fmt::format("{:.3f}", stats.cpu_seconds);
   meta.strings["durer:threads"] = std::to_string(threads.thread_count());
   meta.strings["durer:pixel_sampling"] = pixel_sampling_name(s.pixel_sampling);
   meta.strings["durer:pixel_pattern"] = sample_pattern_name(s.pixel_pattern);
@@ -318,9 +319,11 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
 
   const RayCounters& r = stats.rays;
   fmt::print(stderr,
-             "durer: {} {}x{} {} spp on {} threads: {} | {} primary, {} shadow, {} secondary rays | {:.2f} Mrays/s | "
+             "durer: {} {}x{} {} spp on {} threads: {} (CPU {:.3f} s) | {} primary, {} shadow, {} secondary rays | "
+             "{:.2f} Mrays/s | "
              "{:.2f} samples/pixel{} | {} non-finite samples | wrote {}\n",
              label, s.width, s.height, s.samples_per_pixel, threads.thread_count(), format_duration(stats.seconds),
+             stats.cpu_seconds,
              r.primary, r.shadow, r.secondary, double(r.total()) / stats.seconds * 1e-6,
              double(stats.camera_samples) / (double(s.width) * s.height),
              r.shadow_saved > 0 ? fmt::format(" | {} shadow rays saved by adaptive penumbra sampling", r.shadow_saved)

@@ -8,6 +8,8 @@
 #include <thread>
 #include <unordered_map>
 
+#include <time.h>
+
 #include <tbb/parallel_for.h>
 
 #include "renderer/intersector.h"
@@ -129,6 +131,12 @@ Rgb resolve(const int64_t* p) {
   if (p[3] <= 0) return Rgb(0.0f);
   const double w = double(p[3]);
   return Rgb(float(double(p[0]) / w), float(double(p[1]) / w), float(double(p[2]) / w));
+}
+
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
 struct SampleCounts {
@@ -309,6 +317,7 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
   std::mutex counters_mutex;
   RayCounters totals;
   const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = process_cpu_seconds();
   {
     ProgressReporter reporter(progress, pixels_done, uint64_t(width) * height, rays_done);
     // On a thread with a worker's large stack: the calling thread traces tiles too, and deep
@@ -442,6 +451,7 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
     for (size_t i = 0; i < film.pixels().size(); ++i) film.pixels()[i] = resolve(&sums[4 * i]);
   }
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stats.cpu_seconds = process_cpu_seconds() - cpu_start;
   stats.camera_samples = samples_done.load();
   stats.rays = totals;
   return film;

@@ -18,6 +18,9 @@ class Scene;
 
 struct RenderStats {
   double seconds = 0;
+  // CPU time of the whole process while the image rendered (all threads): on cores that other
+  // processes share it moves far less than `seconds`, and it leaves out the process's start-up.
+  double cpu_seconds = 0;
   RayCounters rays;
   int threads = 0;
   uint64_t camera_samples = 0;  // adaptive sampling takes a different number per pixel

@@ -89,6 +89,12 @@ SUMMARY = re.compile(r"\|\s*([\d.]+)\s*samples/pixel")
 SAVED = re.compile(r"(\d+)\s+shadow rays saved")
 RAYS = re.compile(r"(\d+) primary, (\d+) shadow, (\d+) secondary rays")
 WALL = re.compile(r"on \d+ threads?: ([\d.]+) s")
+RENDER_CPU = re.compile(r"\(CPU ([\d.]+) s\)")
+# The time axis: CPU seconds of the render itself, as durer reports it (all threads, from the
+# first ray to the last). The process's own CPU time (cpu_s_median) adds about 0.4 s of
+# start-up that is the same for every strategy (the dynamic loader binding OpenImageIO's
+# libraries) and that would push every ratio towards 1 at small budgets.
+TIME = "render_cpu_s_median"
 
 
 def render(durer, scene, flags, out, threads, extra):
@@ -145,13 +151,13 @@ def equal_error_ratios(rows, baseline="stratified"):
     reach the same RMSE, the baseline's curve interpolated log-log between its measured points
     (points outside its range are not compared)."""
     import math
-    base = sorted(((float(r["rmse"]), float(r["cpu_s_median"])) for r in rows
+    base = sorted(((float(r["rmse"]), float(r[TIME])) for r in rows
                    if r["family"] == "pixels" and r["strategy"] == baseline), reverse=True)
     best = None
     for r in rows:
         if r["family"] != "pixels" or not r["strategy"].startswith("adaptive"):
             continue
-        e, t = float(r["rmse"]), float(r["cpu_s_median"])
+        e, t = float(r["rmse"]), float(r[TIME])
         for (e0, t0), (e1, t1) in zip(base, base[1:]):
             if e1 <= e <= e0:
                 f = math.log(e / e0) / math.log(e1 / e0)
@@ -180,11 +186,13 @@ def measure(args):
             n = budget if family == "lights" else PIXEL_LIGHT_SAMPLES
             scene = scene_with_light_samples(args.scene, n, work)
             out = os.path.join(work, "test.exr")
-            walls, cpus, summary = [], [], ""
+            walls, cpus, render_cpus, summary = [], [], [], ""
             for _ in range(args.runs):
                 wall, cpu, summary = render(args.durer, scene, flags_of(budget), out, args.threads, extra)
                 walls.append(wall)
                 cpus.append(cpu)
+                c = RENDER_CPU.search(summary)
+                render_cpus.append(float(c.group(1)) if c else float("nan"))
             rmse, rel = diff(args.durer, args.reference, out)
             m = SUMMARY.search(summary)
             r = RAYS.search(summary)
@@ -196,6 +204,7 @@ def measure(args):
                 "wall_s_runs": " ".join(f"{x:.3f}" for x in walls),
                 "render_s_durer": d.group(1) if d else "",
                 "cpu_s_median": round(statistics.median(cpus), 3),
+                "render_cpu_s_median": round(statistics.median(render_cpus), 3),
                 "samples_per_pixel": m.group(1) if m else "",
                 "shadow_rays": r.group(2) if r else "", "shadow_rays_saved": s.group(1) if s else "",
                 "rmse": rmse, "relative_mse": rel,
@@ -217,13 +226,13 @@ def plot(rows, chart):
             ax = axes[row_i][col]
             for name in dict.fromkeys(r["strategy"] for r in rows if r["family"] == family):
                 pts = [r for r in rows if r["family"] == family and r["strategy"] == name]
-                pts.sort(key=lambda r: float(r["cpu_s_median"]))
-                ax.plot([float(r["cpu_s_median"]) for r in pts], [float(r[metric]) for r in pts],
+                pts.sort(key=lambda r: float(r[TIME]))
+                ax.plot([float(r[TIME]) for r in pts], [float(r[metric]) for r in pts],
                         "o-", label=name)
             ax.set_xscale("log")
             ax.set_yscale("log")
             ax.grid(True, which="both", alpha=0.3)
-            ax.set_xlabel("render time, CPU seconds (median of runs)")
+            ax.set_xlabel("render time, CPU seconds of the render (median of runs)")
             ax.set_ylabel(label)
             title = ("pixel sampling (%d light samples)" % PIXEL_LIGHT_SAMPLES if family == "pixels"
                      else "light sampling (%d spp stratified)" % LIGHT_FAMILY_SPP)
