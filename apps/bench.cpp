@@ -3,7 +3,6 @@
 // sphereflake (issue 3). Writes bench.csv, bench.json and, through scripts/plot_bench.py,
 // a log-log chart of time per ray against primitive count.
 #include <sys/resource.h>
-#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -75,12 +74,6 @@ WhittedOptions whitted_options(const RenderSettings& s) {
   o.max_depth = s.max_depth;
   o.min_contribution = s.min_contribution;
   return o;
-}
-
-double process_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
 // One render, with the CPU time it took beside the wall-clock time in its stats: on cores

@@ -8,8 +8,6 @@
 #include <thread>
 #include <unordered_map>
 
-#include <time.h>
-
 #include <tbb/parallel_for.h>
 
 #include "renderer/intersector.h"
@@ -131,12 +129,6 @@ Rgb resolve(const int64_t* p) {
   if (p[3] <= 0) return Rgb(0.0f);
   const double w = double(p[3]);
   return Rgb(float(double(p[0]) / w), float(double(p[1]) / w), float(double(p[2]) / w));
-}
-
-double process_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
 struct SampleCounts {

@@ -2,6 +2,7 @@
 
 #include <pmmintrin.h>
 #include <pthread.h>
+#include <time.h>
 #include <xmmintrin.h>
 
 #include <cstring>
@@ -82,6 +83,12 @@ void run_on_tracing_stack(const std::function<void()>& f) {
   if (started != 0) throw std::runtime_error(std::string("cannot start a tracing thread: ") + std::strerror(started));
   pthread_join(thread, nullptr);
   if (job.error) std::rethrow_exception(job.error);
+}
+
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
 }  // namespace durer

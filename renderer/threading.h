@@ -28,4 +28,8 @@ void run_on_tracing_stack(const std::function<void()>& f);
 // Sets FTZ and DAZ in this thread's MXCSR.
 void enable_flush_denormals_on_this_thread();
 
+// CPU seconds used so far by all the process's threads (CLOCK_PROCESS_CPUTIME_ID): on cores
+// that other processes share, differences of it move far less than wall-clock times do.
+double process_cpu_seconds();
+
 }  // namespace durer

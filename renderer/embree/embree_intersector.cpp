@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -14,6 +13,7 @@
 #include <tbb/parallel_sort.h>
 
 #include "renderer/embree/embree_scene.h"
+#include "renderer/threading.h"
 #include "renderer/intersector.h"
 #include "renderer/scene.h"
 #include "renderer/shapes.h"
@@ -478,12 +478,6 @@ RTCScene build_embree_scene(RTCDevice device, const Scene& scene, const EmbreeOp
 }
 
 namespace {
-
-double process_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
-}
 
 // Embree calls this before it allocates (bytes > 0) and after it frees (bytes < 0).
 bool count_embree_bytes(void* user, ssize_t bytes, bool /*post*/) {

@@ -2,8 +2,6 @@
 
 #include <embree3/rtcore.h>
 
-#include <time.h>
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -37,12 +35,6 @@ void to_embree(const Ray& r, RTCRay& ray) {
   ray.mask = 0xffffffffu;
   ray.id = 0;
   ray.flags = 0;
-}
-
-double process_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
 double median(std::vector<double> v) {
