@@ -62,6 +62,9 @@ def light_strategies():
         ("lights", "stratified", n, lambda b: base + ["--light-sampling", "stratified"]),
         ("lights", "stratified+adaptive-penumbra", [4, 16, 64],  # 4 corner rays first: N >= 4
          lambda b: base + ["--light-sampling", "stratified", "--adaptive-penumbra"]),
+        # POV-Ray's "adaptive 1": a 3 x 3 grid of rays first (N >= 9).
+        ("lights", "stratified+adaptive-penumbra level 1", [16, 64],
+         lambda b: base + ["--light-sampling", "stratified", "--adaptive-penumbra", "--adaptive-penumbra-level", "1"]),
     ]
 
 
