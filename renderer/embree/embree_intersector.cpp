@@ -13,10 +13,10 @@
 #include <tbb/parallel_sort.h>
 
 #include "renderer/embree/embree_scene.h"
-#include "renderer/threading.h"
 #include "renderer/intersector.h"
 #include "renderer/scene.h"
 #include "renderer/shapes.h"
+#include "renderer/threading.h"
 #include "renderer/watertight_triangle.h"
 
 namespace durer {
