@@ -53,7 +53,7 @@ struct SettingOverrides {
   // Distribution ray tracing.
   std::optional<std::string> pixel_sampling, pixel_pattern, light_sampling, filter, spectral, variance_criterion,
       contrast_metric;
-  bool adaptive_penumbra = false;
+  bool adaptive_penumbra = false, exact_lit_subgrids = false;
   std::optional<int> light_samples;
   std::optional<double> contrast_threshold, variance_threshold, contrast_gamma;
   std::optional<int> contrast_max_depth, variance_min_samples, adaptive_penumbra_level;
@@ -154,6 +154,11 @@ struct SettingOverrides {
                    "With --adaptive-penumbra: trace a (2^level + 1)^2 grid of shadow rays first instead of the 4 "
                    "corners, POV-Ray's \"adaptive level\" (default 0; 1 or 2 catch an occluder that hides the "
                    "middle of the light but none of its corners)");
+    app.add_flag("--exact-lit-subgrids", exact_lit_subgrids,
+                 "With --adaptive-penumbra, for quad lights on surfaces without a Phong highlight: a sub-grid "
+                 "whose corner shadow rays all reach the light adds its cells' exact irradiance (Lambert's "
+                 "polygon formula) instead of the sum of their samples, which are then not evaluated. Implies "
+                 "--adaptive-penumbra");
     app.add_option("--projection", projection,
                    "Camera projection: perspective (default), fisheye (equidistant, --fov up to 360), "
                    "equirectangular (the whole sphere) or dome (an OMNIMAX-style fisheye tilted up by --dome-tilt)")
@@ -203,6 +208,7 @@ struct SettingOverrides {
     if (spectral) parse_spectral_mode(*spectral, s.spectral);
     if (adaptive_penumbra) s.adaptive_penumbra = true;
     if (adaptive_penumbra_level) s.adaptive_penumbra_level = *adaptive_penumbra_level;
+    if (exact_lit_subgrids) s.exact_lit_subgrids = s.adaptive_penumbra = true;
     if (s.adaptive_penumbra_level < 0 || s.adaptive_penumbra_level > 5)
       throw std::invalid_argument("--adaptive-penumbra-level must be in [0, 5]");
     if (light_samples) s.light_samples = *light_samples;
@@ -311,7 +317,9 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
                                                  s.contrast_threshold, s.contrast_max_depth, s.contrast_gamma);
   meta.strings["durer:light_sampling"] = sample_pattern_name(s.light_pattern);
   meta.strings["durer:adaptive_penumbra"] =
-      s.adaptive_penumbra ? fmt::format("on, level {}", s.adaptive_penumbra_level) : "off";
+      s.adaptive_penumbra ? fmt::format("on, level {}{}", s.adaptive_penumbra_level,
+                                        s.exact_lit_subgrids ? ", exact lit sub-grids" : "")
+                          : "off";
   if (s.light_samples > 0) meta.strings["durer:light_samples"] = std::to_string(s.light_samples);
   meta.strings["durer:filter"] = reconstruction_filter_name(s.filter);
   meta.strings["durer:spectral"] = renders_spectrally(scene, s) ? "on" : "off";

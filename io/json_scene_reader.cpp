@@ -294,6 +294,8 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
     rs.adaptive_penumbra_level = r.integer(s, "adaptive_penumbra_level", rs.adaptive_penumbra_level);
     if (rs.adaptive_penumbra_level < 0 || rs.adaptive_penumbra_level > 5)
       r.fail("adaptive_penumbra_level", "must be in [0, 5]");
+    rs.exact_lit_subgrids = r.boolean(s, "exact_lit_subgrids", rs.exact_lit_subgrids);
+    if (rs.exact_lit_subgrids && !rs.adaptive_penumbra) r.fail("exact_lit_subgrids", "needs \"adaptive_penumbra\": true");
     rs.light_samples = r.integer(s, "light_samples", rs.light_samples);
     if (rs.light_samples < 0 || rs.light_samples > 1024) r.fail("light_samples", "must be in [0, 1024] (0: each light's own)");
     rs.contrast_threshold = r.real(s, "contrast_threshold", rs.contrast_threshold);

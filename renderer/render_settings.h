@@ -73,6 +73,10 @@ struct RenderSettings {
   // The grid's first 2^level x 2^level sub-grids are split whatever their corners say, so that
   // (2^level + 1)^2 rays go first: POV-Ray's "adaptive level" (0: the four corners only).
   int adaptive_penumbra_level = 0;
+  // With adaptive_penumbra, for quad lights on surfaces without a Phong highlight: a sub-grid
+  // taken as wholly lit adds its cells' exact irradiance (Lambert's polygon formula) instead of
+  // the sum of their samples, which are then not evaluated.
+  bool exact_lit_subgrids = false;
   int light_samples = 0;  // > 0: shadow rays per area light for every light, overriding each one's own N
 
   SpectralMode spectral = SpectralMode::Auto;

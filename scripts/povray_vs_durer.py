@@ -4,7 +4,10 @@
 Each renderer is measured against its OWN converged render (their shading models differ), on a
 ladder of settings; errors are computed by `durer diff` on the PNGs, i.e. in display space (durer's
 PNG goes through its OCIO display transform, POV-Ray's is sRGB-encoded from assumed_gamma 1.0).
-Writes a CSV and a chart of error against time for both.
+Two times are kept: the CPU time of the whole process, and the render's own CPU time as each
+renderer reports it (POV-Ray's statistics, "Trace Time ... CPU-seconds total"; durer's summary
+line, "(CPU ... s)"), which leaves out start-up, parsing and image output. Writes a CSV and a
+chart of error against both times for both renderers.
 
   scripts/povray_vs_durer.py --durer build-chart/bin/durer --size 512 --csv pov.csv \
       --chart assets/readme/povray_vs_durer.png
@@ -42,6 +45,9 @@ def regular_light(level):
     return ["--light-sampling", "regular", "--adaptive-penumbra", "--adaptive-penumbra-level", str(level)]
 
 
+EXACT = "--exact-lit-subgrids"
+
+
 # A second durer reference made as POV-Ray's is: the same adaptive lattice and regular light grid
 # at stricter settings (sum 0.01, depth 4, a 32 x 32 grid at adaptive level 3: lights take at most 1,024). Cheap settings then share its
 # lattice points at edges, as POV-Ray's share its reference's, so this measure treats both alike.
@@ -58,10 +64,21 @@ DURER_LADDER = [
     ("sum 0.3, 5x5 regular light, level 1", [*CONTRAST, "0.3", *regular_light(1)], 25),
     ("sum 0.3, 9x9 regular light, level 1", [*CONTRAST, "0.3", *regular_light(1)], 81),
     ("sum 0.1 depth 4, 17x17 regular light, level 2", [*CONTRAST, "0.1", "--contrast-max-depth", "4", *regular_light(2)], 289),
+    # The same, with the sub-grids taken as wholly lit integrated by Lambert's formula.
+    ("sum 0.3, 5x5 regular light, level 1, exact lit", [*CONTRAST, "0.3", *regular_light(1), EXACT], 25),
+    ("sum 0.3, 9x9 regular light, level 1, exact lit", [*CONTRAST, "0.3", *regular_light(1), EXACT], 81),
+    ("sum 0.1 depth 4, 17x17 regular light, level 2, exact lit",
+     [*CONTRAST, "0.1", "--contrast-max-depth", "4", *regular_light(2), EXACT], 289),
 ]
 
 
+# The render's own CPU time, as each renderer reports it.
+POV_TRACE_CPU = re.compile(r"Trace Time:.*?with ([0-9.]+) CPU-seconds total", re.S)
+DURER_RENDER_CPU = re.compile(r"\(CPU ([0-9.]+) s\)")
+
+
 def timed(cmd):
+    """Wall-clock and CPU seconds of the whole process, and the render's own CPU seconds."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     p = subprocess.run(cmd, capture_output=True, text=True)
@@ -69,13 +86,18 @@ def timed(cmd):
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if p.returncode != 0:
         raise SystemExit(f"failed: {' '.join(cmd)}\n{p.stderr[-2000:]}")
-    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    text = p.stdout + p.stderr
+    found = POV_TRACE_CPU.search(text) or DURER_RENDER_CPU.search(text)
+    if not found:
+        raise SystemExit(f"no render CPU time in the output of: {' '.join(cmd)}")
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), float(found.group(1))
 
 
 def pov_cmd(setting, size, out):
     _, a, r, n, adaptive = setting
     aa = [f"+A{a}", f"+R{r}", "+AM2"] if a is not None else ["-A"]
-    return ["povray", f"+I{POV}", f"+O{out}", f"+W{size}", f"+H{size}", "+WT2", "-D", "-GA",
+    # -GD -GR -GW: only the statistics stream (and fatal errors), for the trace time.
+    return ["povray", f"+I{POV}", f"+O{out}", f"+W{size}", f"+H{size}", "+WT2", "-D", "-GD", "-GR", "-GW",
             "+FN", f"Declare=LightN={n}", f"Declare=LightAdaptive={adaptive}", *aa]
 
 
@@ -124,7 +146,7 @@ def main():
             refs = []
             for suffix, ref_setting in ref_settings:
                 ref = os.path.join(work, f"{renderer.split()[0]}_ref{len(refs)}.png")
-                rw, rc = timed(make(ref_setting, ref))
+                rw, rc, _ = timed(make(ref_setting, ref))
                 print(f"{renderer}{suffix} reference: wall {rw:.2f} s, cpu {rc:.2f} s", flush=True)
                 refs.append((suffix, ref))
             for setting in ladder:
@@ -135,6 +157,7 @@ def main():
                     row = {"renderer": renderer + suffix, "setting": setting[0], "size": args.size,
                            "wall_s_median": round(statistics.median(r[0] for r in runs), 3),
                            "cpu_s_median": round(statistics.median(r[1] for r in runs), 3),
+                           "render_cpu_s_median": round(statistics.median(r[2] for r in runs), 3),
                            "rmse_display": rmse, "relative_mse_display": rel}
                     print(",".join(str(v) for v in row.values()), flush=True)
                     rows.append(row)
@@ -147,19 +170,23 @@ def main():
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(7, 5))
-    for renderer in dict.fromkeys(r["renderer"] for r in rows):
-        pts = sorted((r for r in rows if r["renderer"] == renderer), key=lambda r: float(r["cpu_s_median"]))
-        ax.plot([float(r["cpu_s_median"]) for r in pts], [float(r["rmse_display"]) for r in pts], "o-", label=renderer)
-        for r in pts:
-            ax.annotate(r["setting"], (float(r["cpu_s_median"]), float(r["rmse_display"])), fontsize=7)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.set_xlabel("render time, CPU seconds on 2 threads (median)")
-    ax.set_ylabel("RMSE vs own converged render (display space)")
-    ax.set_title(f"Cornell box, glass sphere, 0.5x0.4 area light, {rows[0]['size']}²")
-    ax.legend()
+    panels = [("cpu_s_median", "whole process, CPU seconds on 2 threads (median)")]
+    if "render_cpu_s_median" in rows[0]:
+        panels.append(("render_cpu_s_median", "render only, CPU seconds as each renderer reports it (median)"))
+    fig, axes = plt.subplots(1, len(panels), figsize=(7 * len(panels), 5), squeeze=False)
+    for ax, (key, label) in zip(axes[0], panels):
+        for renderer in dict.fromkeys(r["renderer"] for r in rows):
+            pts = sorted((r for r in rows if r["renderer"] == renderer), key=lambda r: float(r[key]))
+            ax.plot([float(r[key]) for r in pts], [float(r["rmse_display"]) for r in pts], "o-", label=renderer)
+            for r in pts:
+                ax.annotate(r["setting"], (float(r[key]), float(r["rmse_display"])), fontsize=7)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.set_xlabel(label)
+        ax.set_ylabel("RMSE vs own converged render (display space)")
+        ax.set_title(f"Cornell box, glass sphere, 0.5x0.4 area light, {rows[0]['size']}²")
+        ax.legend(fontsize=8)
     fig.tight_layout()
     os.makedirs(os.path.dirname(args.chart) or ".", exist_ok=True)
     fig.savefig(args.chart, dpi=90)

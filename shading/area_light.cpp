@@ -51,6 +51,48 @@ bool finish_area_sample(const AreaLight& light, const Vec3& p, const Vec3& on_li
 }
 }  // namespace
 
+namespace {
+// Sutherland–Hodgman: the part of the polygon on the side of the plane through p that `normal`
+// points to. A convex polygon of k vertices keeps at most k + 1.
+int clip_above(const Vec3* in, int count, const Vec3& p, const Vec3& normal, Vec3* out) {
+  int kept = 0;
+  for (int i = 0; i < count; ++i) {
+    const Vec3& a = in[i];
+    const Vec3& b = in[(i + 1) % count];
+    const float da = dot(a - p, normal), db = dot(b - p, normal);
+    if (da >= 0) out[kept++] = a;
+    if ((da >= 0) != (db >= 0)) out[kept++] = a + (b - a) * (da / (da - db));
+  }
+  return kept;
+}
+}  // namespace
+
+float polygon_irradiance(const Vec3* vertices, int count, const Vec3& p, const Vec3& n, const Vec3& also_above) {
+  Vec3 once[5], twice[6];
+  bool all_above = true;
+  for (int i = 0; i < count; ++i)
+    all_above = all_above && dot(vertices[i] - p, n) >= 0 && dot(vertices[i] - p, also_above) >= 0;
+  const Vec3* polygon = vertices;
+  int k = count;
+  if (!all_above) {  // the common case needs no clipping
+    const int k1 = clip_above(vertices, count, p, n, once);
+    k = clip_above(once, k1, p, also_above, twice);
+    polygon = twice;
+  }
+  if (k < 3) return 0.0f;
+  float sum = 0;
+  for (int i = 0; i < k; ++i) {
+    const Vec3 a = polygon[i] - p, b = polygon[(i + 1) % k] - p;
+    const Vec3 c = cross(a, b);
+    const float sin_len = length(c);
+    if (!(sin_len > 0)) continue;
+    // Theta from atan2 rather than acos: exact for the small angles of a small, far cell.
+    const float theta = std::atan2(sin_len, dot(a, b));
+    sum += theta * dot(n, c) / sin_len;
+  }
+  return 0.5f * std::fabs(sum);
+}
+
 bool sample_area_light(const AreaLight& light, const Vec3& p, float u1, float u2, LightSample& s) {
   return AreaLightSampler(light).sample(p, u1, u2, s);
 }

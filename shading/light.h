@@ -79,6 +79,14 @@ struct LightSample {
 // spheres uniformly within the cone of directions they subtend (pbrt-v4 §12.2.2).
 bool sample_area_light(const AreaLight& light, const Vec3& shading_point, float u1, float u2, LightSample& sample);
 
+// Irradiance at p per unit of radiance from a planar polygon of `count` vertices (at most 4),
+// clipped to the half-spaces above p for the normals n and also_above (the shading and the
+// geometric normal): Lambert's formula, E = (1/2) sum_i Theta_i (n . Gamma_i), Theta_i the angle
+// edge i subtends at p and Gamma_i the unit normal of the plane through p and that edge
+// (Lambert 1760; Arvo, "Applications of Irradiance Tensors", SIGGRAPH 1995). The integral of
+// cos(theta_surface) cos(theta_light) / r^2 over the polygon, as area sampling estimates it.
+float polygon_irradiance(const Vec3* vertices, int count, const Vec3& p, const Vec3& n, const Vec3& also_above);
+
 // The same sampling with what does not depend on the shading point (the emitter's unit
 // normal, frame and area) computed once: integrators build one per light per render, since
 // an area light of N samples is sampled N times at every shading point.

@@ -117,6 +117,10 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
   static_assert(std::is_trivially_destructible_v<LightSample>);
   SampleSlot samples[kMaxSamples];
   bool usable[kMaxSamples];
+  // Exact lit sub-grids only: each stratum's (u1, u2), drawn up front so that the random
+  // stream does not depend on which strata are evaluated, and whether it has been evaluated.
+  float sample_u[kMaxSamples], sample_v[kMaxSamples];
+  bool evaluated[kMaxSamples];
   for (size_t li = 0; li < scene_.area_lights.size(); ++li) {
     const AreaLight& light = scene_.area_lights[li];
     const int count = std::min(std::max(1, options_.light_samples > 0 ? options_.light_samples : light.samples), kMaxSamples);
@@ -124,7 +128,23 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
     const int grid = grid_size(count);
     const bool square = grid * grid == count;
     const bool walk_cells = square && count > 1 && options_.light_pattern != SamplePattern::Random;
-    for (int i = 0, cx = 0, cy = 0; i < count; ++i, cx = cx + 1 == grid ? 0 : cx + 1, cy += cx == 0) {
+    const bool adaptive = options_.adaptive_penumbra && count >= 8 && square;
+    // Exact lit sub-grids: where adaptive sampling takes a sub-grid as wholly lit, the
+    // expected value of its cells' samples is known in closed form for a quad light on a
+    // diffuse surface (Lambert's polygon formula over the cells), so it replaces their sum and
+    // the samples inside are never evaluated. (The light's Phong highlight has no such form:
+    // a material with one keeps its samples.)
+    const bool exact_lit = adaptive && options_.exact_lit_subgrids && light.shape == AreaLight::Shape::Quad &&
+                           !(m.ks > 0 && m.shininess > 0);
+    auto evaluate = [&](int i, float u1, float u2) {
+      usable[i] = sampler.sample(hit.point, u1, u2, samples[i].sample) && dot(samples[i].sample.direction, viewer_side) > 0 &&
+                  dot(samples[i].sample.direction, n) > 0;
+    };
+    // A regular grid's cells are their centres, drawn from nothing: with the closed form they
+    // are made as they are evaluated.
+    const bool centres = exact_lit && walk_cells && options_.light_pattern == SamplePattern::Regular;
+    if (centres) std::fill(evaluated, evaluated + count, false);
+    for (int i = 0, cx = 0, cy = 0; i < (centres ? 0 : count); ++i, cx = cx + 1 == grid ? 0 : cx + 1, cy += cx == 0) {
       float u1, u2;
       if (walk_cells) {
         // pattern_sample's cells for a square count (sample i in cell (i mod k, i div k)),
@@ -133,9 +153,26 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
       } else {
         pattern_sample(options_.light_pattern, i, count, context.rng, u1, u2);
       }
-      usable[i] = sampler.sample(hit.point, u1, u2, samples[i].sample) && dot(samples[i].sample.direction, viewer_side) > 0 &&
-                  dot(samples[i].sample.direction, n) > 0;
+      if (exact_lit) {
+        sample_u[i] = u1;
+        sample_v[i] = u2;
+        evaluated[i] = false;
+      } else {
+        evaluate(i, u1, u2);
+      }
     }
+    auto ensure_evaluated = [&](int i) {
+      if (exact_lit && !evaluated[i]) {
+        if (centres) {
+          float u1, u2;
+          grid_cell_sample(SamplePattern::Regular, i % grid, i / grid, grid, context.rng, u1, u2);
+          evaluate(i, u1, u2);
+        } else {
+          evaluate(i, sample_u[i], sample_v[i]);
+        }
+        evaluated[i] = true;
+      }
+    };
     auto visible = [&](int i) {
       ++context.counters.shadow;
       const Ray shadow = spawn_ray_to(hit, samples[i].sample.point, time, options_.ray_offset);
@@ -150,6 +187,26 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
       }
       return !blocked;
     };
+    // Emissive triangles are geometry that mirror and glossy rays see; their highlight comes
+    // through those rays, so light sampling adds only the diffuse part (no double count).
+    const bool reflections_see_it = light.shape == AreaLight::Shape::Triangles && m.ks > 0;
+    auto contribution = [&](int i) {
+      const LightSample& s = samples[i].sample;
+      if (reflections_see_it) return m.color * (m.kd * std::max(0.0f, dot(n, s.direction))) * s.weight;
+      return phong_reflection(m, n, s.direction, to_viewer, s.weight);
+    };
+    Rgb light_sum(0.0f);   // sum of sample contributions, divided by the count below
+    Rgb exact_sum(0.0f);   // closed-form parts, already per unit of the light's estimate
+    // The irradiance, per unit radiance, of cells [cx0, cx1) x [cy0, cy1) of the quad.
+    auto cells_irradiance = [&](int cx0, int cy0, int cx1, int cy1) {
+      const float inv = 1.0f / float(grid);
+      const float ua = float(cx0) * inv, ub = float(cx1) * inv, va = float(cy0) * inv, vb = float(cy1) * inv;
+      const Vec3 corners[4] = {light.center + light.edge_u * ua + light.edge_v * va,
+                               light.center + light.edge_u * ub + light.edge_v * va,
+                               light.center + light.edge_u * ub + light.edge_v * vb,
+                               light.center + light.edge_u * ua + light.edge_v * vb};
+      return polygon_irradiance(corners, 4, hit.point, n, viewer_side);
+    };
     // Adaptive penumbra sampling, as POV-Ray's adaptive area lights (POV-Ray 3.7 reference,
     // "area_light ... adaptive"): the light's k x k strata form a grid. A rectangle of strata
     // whose four corner samples agree takes their visibility for all the samples inside it,
@@ -161,7 +218,7 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
     // that hides the middle of the light but none of its corners.
     int8_t known[kMaxSamples];  // -1 untested; 0 blocked, 1 visible (traced); 2, 3 the same, inferred
     std::fill(known, known + count, int8_t(-1));
-    if (options_.adaptive_penumbra && count >= 8 && square) {
+    if (adaptive) {
       struct Rect {
         int x0, y0, x1, y1, level;
       };
@@ -173,6 +230,7 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
         const int corners[4] = {r.y0 * grid + r.x0, r.y0 * grid + r.x1, r.y1 * grid + r.x0, r.y1 * grid + r.x1};
         bool all_usable = true, any_lit = false, any_blocked = false;
         for (int c : corners) {
+          ensure_evaluated(c);
           if (!usable[c]) {
             all_usable = false;
             continue;
@@ -180,18 +238,69 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
           if (known[c] < 0) known[c] = visible(c) ? 1 : 0;
           (known[c] & 1 ? any_lit : any_blocked) = true;
         }
-        if (all_usable && !(any_lit && any_blocked) && r.level >= options_.adaptive_penumbra_level) {
+        const bool agree = all_usable && !(any_lit && any_blocked) && r.level >= options_.adaptive_penumbra_level;
+        const bool smallest = r.x1 - r.x0 <= 1 && r.y1 - r.y0 <= 1;
+        // The cells of the rectangle (edges included) in rows, or only those on its edges:
+        // the cells strictly inside a rectangle that ends the subdivision are never another
+        // rectangle's corners, so the closed form needs nothing of them one by one.
+        auto for_cells = [&](bool edges_only, auto&& f) {
+          for (int y = r.y0; y <= r.y1; ++y) {
+            const bool edge_row = y == r.y0 || y == r.y1;
+            const int step = edges_only && !edge_row ? std::max(1, r.x1 - r.x0) : 1;
+            for (int x = r.x0; x <= r.x1; x += step) f(x, y, y * grid + x);
+          }
+        };
+        if (agree) {
           const int8_t inferred = any_lit ? 3 : 2;
-          for (int y = r.y0; y <= r.y1; ++y)
-            for (int x = r.x0; x <= r.x1; ++x) {
-              const int c = y * grid + x;
-              if (known[c] >= 0 || !usable[c]) continue;
-              known[c] = inferred;
-              ++context.counters.shadow_saved;
+          for_cells(exact_lit, [&](int, int, int c) {
+            // (An unevaluated sample is taken as usable, as its corners are.)
+            if (known[c] >= 0 || ((!exact_lit || evaluated[c]) && !usable[c])) return;
+            known[c] = inferred;
+            ++context.counters.shadow_saved;
+          });
+          if (exact_lit) {
+            // The inside's rays are saved too.
+            context.counters.shadow_saved += uint64_t(std::max(0, r.x1 - r.x0 - 1) * std::max(0, r.y1 - r.y0 - 1));
+          }
+        }
+        if (exact_lit && (agree || smallest)) {
+          // The rectangles that end the subdivision partition the cells if each owns its
+          // cells up to but not including its far edges (the next rectangle's), and those too
+          // at the grid's far boundary. A lit one adds the closed form over what it owns; a
+          // cell whose visibility was settled otherwise (traced, or inferred by a rectangle
+          // it is a corner or edge of) keeps it, as it does without the closed form.
+          const int ox1 = r.x1 == grid - 1 ? grid : r.x1, oy1 = r.y1 == grid - 1 ? grid : r.y1;
+          // Lambert's formula costs about as much as evaluating 8 samples: smaller lit
+          // rectangles sum their samples instead.
+          const bool lit = agree && any_lit && (ox1 - r.x0) * (oy1 - r.y0) >= 8;
+          if (lit) exact_sum += light.radiance * cells_irradiance(r.x0, r.y0, ox1, oy1);
+          if (!lit && agree && any_lit) {
+            // A small lit rectangle: its own samples, inside ones included.
+            for (int y = r.y0; y < oy1; ++y)
+              for (int x = r.x0; x < ox1; ++x) {
+                const int c = y * grid + x;
+                if (known[c] < 0) known[c] = 3;  // inside: not marked above
+                ensure_evaluated(c);
+              }
+          }
+          for_cells(agree && !(any_lit && !lit), [&](int x, int y, int c) {
+            if (x >= ox1 || y >= oy1) return;  // the next rectangle's
+            if (known[c] < 0 || (evaluated[c] && !usable[c])) return;
+            const bool cell_lit = (known[c] & 1) != 0;
+            if (lit && !cell_lit) {
+              exact_sum -= light.radiance * cells_irradiance(x, y, x + 1, y + 1);
+            } else if (!lit && cell_lit) {
+              if (evaluated[c]) {
+                light_sum += contribution(c);
+              } else {
+                exact_sum += light.radiance * cells_irradiance(x, y, x + 1, y + 1);
+              }
             }
+          });
           continue;
         }
-        if (r.x1 - r.x0 <= 1 && r.y1 - r.y0 <= 1) continue;  // every stratum is a corner: traced
+        if (agree) continue;
+        if (smallest) continue;  // every stratum is a corner: traced
         const int mx = (r.x0 + r.x1) / 2, my = (r.y0 + r.y1) / 2;
         const int xs[3] = {r.x0, mx, r.x1}, ys[3] = {r.y0, my, r.y1};
         const bool split_x = r.x1 - r.x0 >= 2, split_y = r.y1 - r.y0 >= 2;
@@ -201,19 +310,16 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
                             split_y ? ys[j + 1] : r.y1, r.level + 1};
       }
     }
-    // Emissive triangles are geometry that mirror and glossy rays see; their highlight comes
-    // through those rays, so light sampling adds only the diffuse part (no double count).
-    const bool reflections_see_it = light.shape == AreaLight::Shape::Triangles && m.ks > 0;
-    Rgb light_sum(0.0f);
+    if (exact_lit) {
+      // The quad's closed form covers kd times the colour; light_sum's samples carry theirs.
+      sum += light_sum / float(count) + m.color * exact_sum * m.kd;
+      continue;
+    }
     for (int i = 0; i < count; ++i) {
       if (!usable[i]) continue;
       const bool lit = known[i] >= 0 ? (known[i] & 1) != 0 : visible(i);
       if (!lit) continue;
-      if (reflections_see_it) {
-        light_sum += m.color * (m.kd * std::max(0.0f, dot(n, samples[i].sample.direction))) * samples[i].sample.weight;
-      } else {
-        light_sum += phong_reflection(m, n, samples[i].sample.direction, to_viewer, samples[i].sample.weight);
-      }
+      light_sum += contribution(i);
     }
     sum += light_sum / float(count);
   }

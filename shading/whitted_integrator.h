@@ -28,6 +28,7 @@ struct WhittedOptions {
   SamplePattern light_pattern = SamplePattern::Stratified;
   bool adaptive_penumbra = false;
   int adaptive_penumbra_level = 0;  // (2^level + 1)^2 rays first, as POV-Ray's "adaptive level"
+  bool exact_lit_subgrids = false;  // quad lights: lit sub-grids by Lambert's formula, not samples
   int light_samples = 0;  // > 0: overrides every area light's own sample count
 
   static WhittedOptions from(const RenderSettings& settings) {
@@ -37,6 +38,7 @@ struct WhittedOptions {
     o.light_pattern = settings.light_pattern;
     o.adaptive_penumbra = settings.adaptive_penumbra;
     o.adaptive_penumbra_level = settings.adaptive_penumbra_level;
+    o.exact_lit_subgrids = settings.exact_lit_subgrids;
     o.light_samples = settings.light_samples;
     return o;
   }

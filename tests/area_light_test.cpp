@@ -344,6 +344,13 @@ TEST(AreaLight, adaptive_penumbra_level_finds_an_occluder_the_corners_miss) {
   const float full = lighting(false, 0, full_context);
   const float corners = lighting(true, 0, corners_context);
   const float level1 = lighting(true, 1, level1_context);
+  // With the closed form for lit sub-grids the same rays find the same shadow.
+  options.exact_lit_subgrids = true;
+  SampleContext exact_context;
+  const float exact = lighting(true, 1, exact_context);
+  options.exact_lit_subgrids = false;
+  EXPECT_EQ(exact_context.counters.shadow, level1_context.counters.shadow);
+  EXPECT_NEAR(exact, full, 0.01f * full);
   SampleContext unoccluded_context;
   scene.spheres.clear();
   scene.finalize();
@@ -356,6 +363,96 @@ TEST(AreaLight, adaptive_penumbra_level_finds_an_occluder_the_corners_miss) {
   EXPECT_LT(level1_context.counters.shadow, 81u);
   std::printf("occluded middle: full %.4f, corners only %.4f, level 1 %.4f (%llu of 81 rays)\n", full, corners, level1,
               (unsigned long long)level1_context.counters.shadow);
+}
+
+// polygon_irradiance (shading/area_light.cpp) against this file's acos form of Lambert's
+// formula where nothing is clipped, and against a stratified estimate (3 standard errors)
+// for a quad that the horizon cuts.
+TEST(AreaLight, polygon_irradiance_matches_lamberts_formula_and_clips_at_the_horizon) {
+  const Vec3 n = normalize(Vec3(0.1f, -0.05f, 1.0f));
+  const Vec3 quad[4] = {{-0.3f, -0.5f, 1.5f}, {-0.3f, 0.5f, 1.5f}, {0.5f, 0.5f, 1.5f}, {0.5f, -0.5f, 1.5f}};
+  for (const Vec3& p : {Vec3(0, 0, 0), Vec3(1.2f, 0.4f, 0), Vec3(-0.3f, -0.4f, 1.2f)}) {
+    const double exact = lambert_polygon_irradiance({quad[0], quad[1], quad[2], quad[3]}, p, n, 1.0);
+    EXPECT_NEAR(polygon_irradiance(quad, 4, p, n, n), exact, 2e-5 * exact) << p.x << " " << p.z;
+  }
+  // A vertical quad in front of a floor point: only its upper part is above the horizon.
+  AreaLight wall;
+  wall.shape = AreaLight::Shape::Quad;
+  wall.center = {-1, 1, -1};
+  wall.edge_u = {0, 0, 2};
+  wall.edge_v = {2, 0, 0};  // edge_u x edge_v points at -y, towards the point
+  wall.radiance = Rgb(1.0f);
+  wall.two_sided = true;
+  const Vec3 p(0, 0, 0), up(0, 0, 1);
+  const Vec3 corners[4] = {wall.center, wall.center + wall.edge_u, wall.center + wall.edge_u + wall.edge_v,
+                           wall.center + wall.edge_v};
+  const double clipped = polygon_irradiance(corners, 4, p, up, up);
+  const double upper_half = lambert_polygon_irradiance({{-1, 1, 0}, {-1, 1, 1}, {1, 1, 1}, {1, 1, 0}}, p, up, 1.0);
+  EXPECT_NEAR(clipped, upper_half, 2e-5 * upper_half);
+  const Estimate e = repeated(wall, p, up, SamplePattern::Stratified, 64, 400);
+  EXPECT_NEAR(clipped, e.mean, 3 * e.standard_error);
+  const Vec3 down(0, 0, -1);
+  EXPECT_EQ(polygon_irradiance(quad, 4, Vec3(0, 0, 0), down, down), 0.0f) << "wholly below the horizon";
+}
+
+// Exact lit sub-grids: under an open quad light, the four corners agree and the whole light
+// is added by Lambert's formula; in a penumbra the same shadow rays are traced as without
+// the closed form, and the result is as near a 1,024-sample stratified estimate.
+TEST(AreaLight, exact_lit_subgrids_give_lamberts_irradiance_and_keep_the_penumbras_rays) {
+  Scene scene;
+  Material white;
+  white.kd = 0.8f;
+  scene.materials.push_back(white);
+  AreaLight quad;
+  quad.shape = AreaLight::Shape::Quad;
+  quad.center = {-0.5f, -0.4f, 3.0f};
+  quad.edge_u = {0, 0.8f, 0};  // edge_u x edge_v points down
+  quad.edge_v = {1.0f, 0, 0};
+  quad.radiance = Rgb(2.0f);
+  quad.samples = 289;  // 17 x 17
+  scene.area_lights.push_back(quad);
+  scene.spheres.push_back({{0.9f, 0, 1.5f}, 0.4f, 0, false});  // casts a penumbra near x = 1.3
+  scene.finalize();
+  TracingThreads threads(1);
+  const auto intersector = make_embree_intersector(scene);
+  const Vec3 up(0, 0, 1);
+  WhittedOptions options;
+  options.light_pattern = SamplePattern::Stratified;
+  options.adaptive_penumbra = true;
+  options.adaptive_penumbra_level = 1;
+  const WhittedIntegrator sampled(scene, *intersector, options);
+  options.exact_lit_subgrids = true;
+  const WhittedIntegrator exact(scene, *intersector, options);
+  options.adaptive_penumbra = options.exact_lit_subgrids = false;
+  options.light_samples = 1024;
+  const WhittedIntegrator reference(scene, *intersector, options);
+  const std::vector<Vec3> corners = {quad.center, quad.center + quad.edge_u, quad.center + quad.edge_u + quad.edge_v,
+                                     quad.center + quad.edge_v};
+  for (const float x : {-0.6f, 1.3f}) {
+    Hit hit;
+    hit.point = {x, 0, 0};
+    hit.geometric_normal = hit.shading_normal = up;
+    hit.offset_scale = kRelativeOffset * 4;
+    SampleContext a, b, c;
+    const double with_samples = sampled.surface_lighting(hit, white, up, up, 0, a).x;
+    const double closed_form = exact.surface_lighting(hit, white, up, up, 0, b).x;
+    double truth = 0;
+    const int trials = 16;
+    for (int t = 0; t < trials; ++t) truth += reference.surface_lighting(hit, white, up, up, 0, c).x / trials;
+    EXPECT_EQ(a.counters.shadow, b.counters.shadow) << "the same visibility decisions at x = " << x;
+    EXPECT_EQ(b.counters.shadow + b.counters.shadow_saved, 289u);
+    if (x < 0) {
+      const double lambert = 0.8 * lambert_polygon_irradiance(corners, hit.point, up, 2.0);
+      EXPECT_EQ(b.counters.shadow, 9u) << "open: the 3 x 3 first rays agree";
+      EXPECT_NEAR(closed_form, lambert, 1e-4 * lambert) << "the whole light by Lambert's formula";
+    } else {
+      EXPECT_GT(b.counters.shadow, 9u) << "a penumbra: the corners disagree";
+      EXPECT_GT(closed_form, 0.05 * truth);
+      EXPECT_LT(std::fabs(closed_form - truth), std::max(0.01 * truth, std::fabs(with_samples - truth) + 1e-3 * truth));
+    }
+    std::printf("x = %.1f: %llu rays; samples %.5f, exact lit sub-grids %.5f, 16 x 1,024 stratified %.5f\n", x,
+                (unsigned long long)b.counters.shadow, with_samples, closed_form, truth);
+  }
 }
 
 TEST(AreaLight, adaptive_penumbra_sampling_saves_shadow_rays_outside_penumbrae_and_keeps_the_image) {

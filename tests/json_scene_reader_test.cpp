@@ -307,11 +307,15 @@ TEST(JsonSceneReader, sampling_choices_are_read_and_sobol_is_for_pixels_only) {
                        "unknown value 'strict'");
   const Scene contrast = read_json_scene(
       R"({"render": {"pixel_sampling": "adaptive-contrast", "contrast_metric": "sum", "contrast_threshold": 0.3,
-                     "contrast_gamma": 2.5, "adaptive_penumbra": true, "adaptive_penumbra_level": 2}})",
+                     "contrast_gamma": 2.5, "adaptive_penumbra": true, "adaptive_penumbra_level": 2,
+                     "exact_lit_subgrids": true}})",
       "contrast.json");
   EXPECT_EQ(contrast.settings.contrast_metric, durer::ContrastMetric::Sum);
   EXPECT_FLOAT_EQ(contrast.settings.contrast_gamma, 2.5f);
   EXPECT_EQ(contrast.settings.adaptive_penumbra_level, 2);
+  EXPECT_TRUE(contrast.settings.exact_lit_subgrids);
+  expect_error_at_path(R"({"render": {"exact_lit_subgrids": true}})", "scene.render.exact_lit_subgrids",
+                       "needs \"adaptive_penumbra\": true");
   expect_error_at_path(R"({"render": {"contrast_gamma": 0}})", "scene.render.contrast_gamma", "must be positive");
   expect_error_at_path(R"({"render": {"adaptive_penumbra_level": 6}})", "scene.render.adaptive_penumbra_level",
                        "must be in [0, 5]");
