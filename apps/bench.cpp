@@ -411,9 +411,9 @@ json measure_limit(const Scene& scene, const std::string& label, const BenchOpti
     render_once(scene, recorder, packets);
     rays = recorder.take_recording();
   }
-  if (rays.total() != stats.rays.total() || rays.shadow.size() != stats.rays.shadow)
+  if (rays.total() != stats.rays.total() || rays.shadow_ray_count() != stats.rays.shadow)
     throw std::runtime_error(fmt::format("the recording holds {} rays ({} shadow), the render counted {} ({})",
-                                         rays.total(), rays.shadow.size(), stats.rays.total(), stats.rays.shadow));
+                                         rays.total(), rays.shadow_ray_count(), stats.rays.total(), stats.rays.shadow));
 
   struct Round {
     TimedRender packets, one_by_one;
@@ -468,6 +468,7 @@ json measure_limit(const Scene& scene, const std::string& label, const BenchOpti
       {"renderer_over_bare_cpu", median_of([](const Round& r) { return r.bare.cpu_seconds() / r.packets.cpu_s; })},
       {"bare_closest", pass([](const BareEmbreeReplay& b) -> const ReplayPass& { return b.closest; })},
       {"bare_shadow", pass([](const BareEmbreeReplay& b) -> const ReplayPass& { return b.shadow; })},
+      {"bare_shadow_packets", pass([](const BareEmbreeReplay& b) -> const ReplayPass& { return b.shadow_packets; })},
       {"bare_primary_packets", pass([](const BareEmbreeReplay& b) -> const ReplayPass& { return b.primary_packets; })},
       {"bare_primary_single", pass([](const BareEmbreeReplay& b) -> const ReplayPass& { return b.primary_single; })},
       {"primary_packet_speedup", median_of([](const Round& r) {
@@ -477,7 +478,7 @@ json measure_limit(const Scene& scene, const std::string& label, const BenchOpti
          return r.bare.primary_single.cpu_seconds / r.bare.primary_packets.cpu_seconds;
        })},
       {"recorded_bytes", int64_t(rays.closest.size() * sizeof(Ray) + rays.shadow.size() * sizeof(Ray) +
-                                 rays.packets.size() * sizeof(RecordedPacket))}};
+                                 (rays.packets.size() + rays.shadow_packets.size()) * sizeof(RecordedPacket))}};
   return j;
 }
 

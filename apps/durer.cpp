@@ -72,7 +72,9 @@ struct SettingOverrides {
     app.add_option("--threads", threads, "Worker threads (default 0: one per core)");
     app.add_option("--tile-size", tile_size, "Tile edge in pixels (default 16); does not change the image");
     app.add_flag("--no-packets", no_packets,
-                 "Trace camera rays one by one (rtcIntersect1) instead of in 4x4 packets (rtcIntersect16)");
+                 "Trace camera rays one by one (rtcIntersect1) instead of in 4x4 packets (rtcIntersect16), and "
+                 "their hits' shadow rays to point lights one by one (rtcOccluded1) instead of a packet per "
+                 "light (rtcOccluded16)");
     app.add_option("--accel", accel.backend,
                    "Intersection backend: embree (default: Embree's BVH) or naive (brute force over every "
                    "primitive, the reference to check embree against; slow on large scenes)")

@@ -40,6 +40,15 @@ class Integrator {
   // The same, for a camera ray whose closest hit the caller has already found (traced in a
   // packet with its neighbours); `hit` is null for a miss.
   virtual Rgb radiance_from_first_hit(const Ray& camera_ray, const Hit* hit, SampleContext& context) const = 0;
+  // The same for a packet of `count` camera rays (at most Intersector::kPacketSize) traced
+  // together: found[i] says whether hits[i] is valid; lanes with active[i] false get 0. An
+  // integrator may trace the rays the hits spawn as packets too; the default shades the
+  // lanes one by one.
+  virtual void radiance_from_first_hits(const Ray* camera_rays, const Hit* hits, const bool* found,
+                                        const bool* active, int count, SampleContext* contexts, Rgb* out) const {
+    for (int i = 0; i < count; ++i)
+      out[i] = active[i] ? radiance_from_first_hit(camera_rays[i], found[i] ? &hits[i] : nullptr, contexts[i]) : Rgb(0.0f);
+  }
 };
 
 }  // namespace durer

@@ -26,6 +26,11 @@ class Intersector {
   virtual void intersect_packet(const Ray* rays, int count, Hit* hits, bool* found) const {
     for (int i = 0; i < count; ++i) found[i] = intersect(rays[i], hits[i]);
   }
+  // Whether each of up to kPacketSize coherent shadow rays is occluded (those of a packet of
+  // camera hits towards one light). The default tests them one by one.
+  virtual void occluded_packet(const Ray* rays, int count, bool* blocked) const {
+    for (int i = 0; i < count; ++i) blocked[i] = occluded(rays[i]);
+  }
   virtual std::string name() const = 0;
 };
 

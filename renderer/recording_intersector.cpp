@@ -24,12 +24,19 @@ uint64_t RecordedRays::packet_ray_count() const {
   return n;
 }
 
+uint64_t RecordedRays::shadow_packet_ray_count() const {
+  uint64_t n = 0;
+  for (const RecordedPacket& p : shadow_packets) n += p.count;
+  return n;
+}
+
 void RecordedRays::append(RecordedRays&& other) {
   move_append(closest, other.closest);
   move_append(closest_found, other.closest_found);
   move_append(shadow, other.shadow);
   move_append(shadow_blocked, other.shadow_blocked);
   move_append(packets, other.packets);
+  move_append(shadow_packets, other.shadow_packets);
 }
 
 struct RecordingIntersector::PerThread {
@@ -66,6 +73,17 @@ void RecordingIntersector::intersect_packet(const Ray* rays, int count, Hit* hit
     if (found[i]) packet.found_mask |= uint16_t(1u << i);
   }
   buffers_->rays.local().packets.push_back(packet);
+}
+
+void RecordingIntersector::occluded_packet(const Ray* rays, int count, bool* blocked) const {
+  backend_.occluded_packet(rays, count, blocked);
+  RecordedPacket packet;
+  packet.count = uint8_t(count);
+  for (int i = 0; i < count; ++i) {
+    packet.rays[size_t(i)] = rays[i];
+    if (blocked[i]) packet.found_mask |= uint16_t(1u << i);
+  }
+  buffers_->rays.local().shadow_packets.push_back(packet);
 }
 
 std::string RecordingIntersector::name() const { return backend_.name() + " (recording)"; }

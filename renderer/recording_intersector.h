@@ -26,9 +26,14 @@ struct RecordedRays {
   std::vector<Ray> shadow;              // occluded()
   std::vector<uint8_t> shadow_blocked;  // 1 where the backend found the ray occluded
   std::vector<RecordedPacket> packets;  // intersect_packet(): camera rays in their 4x4 groups
+  // occluded_packet(): the shadow rays of such a group towards one light; found_mask holds
+  // which were occluded.
+  std::vector<RecordedPacket> shadow_packets;
 
   uint64_t packet_ray_count() const;
-  uint64_t total() const { return closest.size() + shadow.size() + packet_ray_count(); }
+  uint64_t shadow_packet_ray_count() const;
+  uint64_t shadow_ray_count() const { return shadow.size() + shadow_packet_ray_count(); }
+  uint64_t total() const { return closest.size() + shadow_ray_count() + packet_ray_count(); }
   void append(RecordedRays&& other);
 };
 
@@ -40,6 +45,7 @@ class RecordingIntersector final : public Intersector {
   bool intersect(const Ray& ray, Hit& hit) const override;
   bool occluded(const Ray& ray) const override;
   void intersect_packet(const Ray* rays, int count, Hit* hits, bool* found) const override;
+  void occluded_packet(const Ray* rays, int count, bool* blocked) const override;
   std::string name() const override;
 
   // The rays recorded so far, every thread's buffer one after another; the buffers are

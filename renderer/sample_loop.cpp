@@ -357,14 +357,15 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
                     ++count;
                   }
                 }
-                if (settings.packet_primary_rays) intersector.intersect_packet(rays, count, hits, found);
+                Rgb values[Intersector::kPacketSize];
+                if (settings.packet_primary_rays) {
+                  intersector.intersect_packet(rays, count, hits, found);
+                  integrator.radiance_from_first_hits(rays, hits, found, valid, count, contexts, values);
+                }
                 for (int i = 0; i < count; ++i) {
                   SampleContext& context = contexts[i];
                   Rgb value(0.0f);
-                  if (valid[i])
-                    value = settings.packet_primary_rays
-                                ? integrator.radiance_from_first_hit(rays[i], found[i] ? &hits[i] : nullptr, context)
-                                : integrator.radiance(rays[i], context);
+                  if (valid[i]) value = settings.packet_primary_rays ? values[i] : integrator.radiance(rays[i], context);
                   ++counts.camera_samples;
                   // A non-finite sample would poison the pixel: count it and keep it out.
                   if (is_finite(value))

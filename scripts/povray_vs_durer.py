@@ -173,13 +173,13 @@ def main():
     panels = [("cpu_s_median", "whole process, CPU seconds on 2 threads (median)")]
     if "render_cpu_s_median" in rows[0]:
         panels.append(("render_cpu_s_median", "render only, CPU seconds as each renderer reports it (median)"))
-    fig, axes = plt.subplots(1, len(panels), figsize=(7 * len(panels), 5), squeeze=False)
+    fig, axes = plt.subplots(1, len(panels), figsize=(8 * len(panels), 6.5), squeeze=False)
     for ax, (key, label) in zip(axes[0], panels):
         for renderer in dict.fromkeys(r["renderer"] for r in rows):
             pts = sorted((r for r in rows if r["renderer"] == renderer), key=lambda r: float(r[key]))
             ax.plot([float(r[key]) for r in pts], [float(r["rmse_display"]) for r in pts], "o-", label=renderer)
             for r in pts:
-                ax.annotate(r["setting"], (float(r[key]), float(r["rmse_display"])), fontsize=7)
+                ax.annotate(r["setting"], (float(r[key]), float(r["rmse_display"])), fontsize=6)
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.grid(True, which="both", alpha=0.3)

@@ -49,6 +49,51 @@ Rgb WhittedIntegrator::radiance_from_first_hit(const Ray& camera_ray, const Hit*
   return shade(camera_ray, hit, 0, Rgb(1.0f), MediumStack{}, context, nullptr);
 }
 
+void WhittedIntegrator::radiance_from_first_hits(const Ray* camera_rays, const Hit* hits, const bool* found,
+                                                 const bool* active, int count, SampleContext* contexts,
+                                                 Rgb* out) const {
+  PointShadows traced[Intersector::kPacketSize];
+  // Surfaces with holes need every shadow ray traced closest-hit (shadow_blocked): those go
+  // one by one.
+  if (!has_holes_ && scene_.point_lights.size() <= kMaxPacketLights) {
+    Vec3 normal[Intersector::kPacketSize], viewer_side[Intersector::kPacketSize];
+    bool lit[Intersector::kPacketSize];
+    for (int i = 0; i < count; ++i) {
+      // As shade and shade_surface see the hit; a textured material is left to its lane.
+      lit[i] = false;
+      if (!active[i] || !found[i]) continue;
+      const Material& m = scene_.materials[hits[i].material];
+      if (m.textured() || (m.kd <= 0 && m.ks <= 0)) continue;
+      const Vec3 d = normalize(camera_rays[i].direction);
+      bool entering;
+      normal[i] = facing_normal(hits[i], d, entering);
+      viewer_side[i] = face_forward(hits[i].geometric_normal, -d);
+      lit[i] = true;
+    }
+    for (size_t li = 0; li < scene_.point_lights.size(); ++li) {
+      Ray rays[Intersector::kPacketSize];
+      int lane[Intersector::kPacketSize], n = 0;
+      for (int i = 0; i < count; ++i) {
+        float spot;
+        if (lit[i] && point_shadow_ray(scene_.point_lights[li], hits[i], normal[i], viewer_side[i],
+                                       camera_rays[i].time, rays[n], spot))
+          lane[n++] = i;
+      }
+      if (n == 0) continue;
+      bool blocked[Intersector::kPacketSize];
+      intersector_.occluded_packet(rays, n, blocked);
+      for (int k = 0; k < n; ++k) {
+        traced[lane[k]].traced |= 1u << li;
+        if (blocked[k]) traced[lane[k]].blocked |= 1u << li;
+      }
+    }
+  }
+  for (int i = 0; i < count; ++i)
+    out[i] = active[i] ? shade(camera_rays[i], found[i] ? &hits[i] : nullptr, 0, Rgb(1.0f), MediumStack{}, contexts[i],
+                               nullptr, 0, &traced[i])
+                       : Rgb(0.0f);
+}
+
 Rgb WhittedIntegrator::radiance_with_tree(const Ray& camera_ray, SampleContext& context, RayTreeNode& tree) const {
   tree.kind = RayKind::Primary;
   return trace(camera_ray, 0, Rgb(1.0f), MediumStack{}, context, &tree);
@@ -61,25 +106,42 @@ Rgb WhittedIntegrator::surface_lighting(const Hit& hit, const Material& m, const
   return result;
 }
 
+bool WhittedIntegrator::point_shadow_ray(const PointLight& light, const Hit& hit, const Vec3& n,
+                                         const Vec3& viewer_side, float time, Ray& shadow, float& spot) const {
+  // Lights on the far side of the surface (as the viewer sees it) cannot light this side.
+  const Vec3 to_light = light.directional ? -light.direction : light.position - hit.point;
+  if (dot(to_light, viewer_side) <= 0 || dot(to_light, n) <= 0) return false;
+  spot = 1.0f;
+  if (light.is_spot()) {
+    spot = light.spot_factor(normalize(-to_light));
+    if (spot <= 0) return false;
+  }
+  shadow = light.directional ? spawn_ray(hit, to_light, time, options_.ray_offset)
+                             : spawn_ray_to(hit, light.position, time, options_.ray_offset);
+  return true;
+}
+
 Rgb WhittedIntegrator::direct_lighting(const Hit& hit, const Material& m, const Vec3& n, const Vec3& to_viewer,
-                                       float time, SampleContext& context, RayTreeNode* node) const {
+                                       float time, SampleContext& context, RayTreeNode* node,
+                                       const PointShadows* traced) const {
   Rgb sum(0.0f);
   if (m.kd <= 0 && m.ks <= 0) return sum;
-  // Lights on the far side of the surface (as the viewer sees it) cannot light this side.
   const Vec3 viewer_side = face_forward(hit.geometric_normal, to_viewer);
   for (size_t i = 0; i < scene_.point_lights.size(); ++i) {
     const PointLight& light = scene_.point_lights[i];
     const Vec3 to_light = light.directional ? -light.direction : light.position - hit.point;
-    if (dot(to_light, viewer_side) <= 0 || dot(to_light, n) <= 0) continue;
+    // A ray traced in the packet of its neighbours was made by point_shadow_ray from this
+    // same hit, normal and light; only its spot factor is wanted again.
+    const bool in_packet = traced && (traced->traced >> i & 1u) && !node;
+    Ray shadow;
     float spot = 1.0f;
-    if (light.is_spot()) {
-      spot = light.spot_factor(normalize(-to_light));
-      if (spot <= 0) continue;
+    if (in_packet) {
+      if (light.is_spot()) spot = light.spot_factor(normalize(-to_light));
+    } else if (!point_shadow_ray(light, hit, n, viewer_side, time, shadow, spot)) {
+      continue;
     }
-    const Ray shadow = light.directional ? spawn_ray(hit, to_light, time, options_.ray_offset)
-                                         : spawn_ray_to(hit, light.position, time, options_.ray_offset);
     ++context.counters.shadow;
-    const bool blocked = shadow_blocked(shadow, context);
+    const bool blocked = in_packet ? (traced->blocked >> i & 1u) != 0 : shadow_blocked(shadow, context);
     Rgb contribution(0.0f);
     if (!blocked) {
       const float distance2 = length_squared(to_light);
@@ -351,8 +413,8 @@ Rgb WhittedIntegrator::trace(const Ray& ray, int depth, const Rgb& weight, const
 }
 
 Rgb WhittedIntegrator::shade(const Ray& ray, const Hit* found, int depth, const Rgb& weight_in,
-                             const MediumStack& media, SampleContext& context, RayTreeNode* node,
-                             int holes) const {
+                             const MediumStack& media, SampleContext& context, RayTreeNode* node, int holes,
+                             const PointShadows* traced) const {
   // Beer–Lambert: inside an absorbing dielectric the radiance arriving along this segment is
   // attenuated by e^(−σ s), s the geometric length travelled (infinite on a miss).
   Rgb attenuation(1.0f);
@@ -388,14 +450,14 @@ Rgb WhittedIntegrator::shade(const Ray& ray, const Hit* found, int depth, const 
     // Only textured hits build a material of their own: an untextured one (the common case)
     // is shaded from the scene's record without constructing or copying anything.
     const Material textured = stored.at(hit.tex_s, hit.tex_t);
-    return shade_surface(ray, hit, textured, depth, weight, attenuation, media, context, node);
+    return shade_surface(ray, hit, textured, depth, weight, attenuation, media, context, node, traced);
   }
-  return shade_surface(ray, hit, stored, depth, weight, attenuation, media, context, node);
+  return shade_surface(ray, hit, stored, depth, weight, attenuation, media, context, node, traced);
 }
 
 Rgb WhittedIntegrator::shade_surface(const Ray& ray, const Hit& hit, const Material& m, int depth, const Rgb& weight,
                                      const Rgb& attenuation, const MediumStack& media, SampleContext& context,
-                                     RayTreeNode* node) const {
+                                     RayTreeNode* node, const PointShadows* traced) const {
   const Vec3 d = normalize(ray.direction);
   const Vec3 to_viewer = -d;
   bool entering;
@@ -409,7 +471,7 @@ Rgb WhittedIntegrator::shade_surface(const Ray& ray, const Hit& hit, const Mater
     node->material = hit.material;
   }
 
-  Rgb result = direct_lighting(hit, m, n, to_viewer, ray.time, context, node);
+  Rgb result = direct_lighting(hit, m, n, to_viewer, ray.time, context, node, traced);
   if (!scene_.area_lights.empty()) result += area_lighting(hit, m, n, to_viewer, ray.time, context, node);
   if (m.emission != Rgb(0.0f) && (entering || m.two_sided_emission)) result += m.emission;
 

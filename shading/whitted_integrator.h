@@ -49,6 +49,10 @@ class WhittedIntegrator final : public Integrator {
   WhittedIntegrator(const Scene& scene, const Intersector& intersector, const WhittedOptions& options);
   Rgb radiance(const Ray& camera_ray, SampleContext& context) const override;
   Rgb radiance_from_first_hit(const Ray& camera_ray, const Hit* hit, SampleContext& context) const override;
+  // The shadow rays from the packet's hits to each point light go as packets
+  // (Intersector::occluded_packet); the rest is shaded lane by lane, as radiance_from_first_hit.
+  void radiance_from_first_hits(const Ray* camera_rays, const Hit* hits, const bool* found, const bool* active,
+                                int count, SampleContext* contexts, Rgb* out) const override;
   // The same, recording every ray spawned into `tree` (its root is the camera ray).
   Rgb radiance_with_tree(const Ray& camera_ray, SampleContext& context, RayTreeNode& tree) const;
   // The light a hit receives directly from the point and area lights, reflected towards the
@@ -62,19 +66,29 @@ class WhittedIntegrator final : public Integrator {
   static bool passes_through(const Material& m, const Hit& hit, SampleContext& context);
 
  private:
+  // Which point lights' shadow rays from a camera hit were traced already (in a packet with
+  // the neighbouring hits' rays), and what they found: bit i for point light i.
+  struct PointShadows {
+    uint32_t traced = 0, blocked = 0;
+  };
+  static constexpr size_t kMaxPacketLights = 32;
+  // The shadow ray from a hit to point light `light`, with its spot factor; false where the
+  // light cannot reach the side of the surface the viewer sees (no ray is needed).
+  bool point_shadow_ray(const PointLight& light, const Hit& hit, const Vec3& n, const Vec3& viewer_side, float time,
+                        Ray& shadow, float& spot) const;
   // intersect_closest, then shade_surface (or the background on a miss).
   // `media`: the dielectrics the ray travels inside (Beer–Lambert absorption, nested indices).
   // `holes`: how many open surfaces this ray has already passed (bounded by kMaxHolePasses).
   Rgb trace(const Ray& ray, int depth, const Rgb& weight, const MediumStack& media, SampleContext& context,
             RayTreeNode* node, int holes = 0) const;
   Rgb shade(const Ray& ray, const Hit* hit, int depth, const Rgb& weight, const MediumStack& media,
-            SampleContext& context, RayTreeNode* node, int holes = 0) const;
+            SampleContext& context, RayTreeNode* node, int holes = 0, const PointShadows* traced = nullptr) const;
   // The rest of shade() once the hit's material `m` is known (textures applied): local
   // lighting, then the reflected and refracted branches. `weight` already includes the
   // segment's `attenuation`, which the result is multiplied by.
   Rgb shade_surface(const Ray& ray, const Hit& hit, const Material& m, int depth, const Rgb& weight,
                     const Rgb& attenuation, const MediumStack& media, SampleContext& context,
-                    RayTreeNode* node) const;
+                    RayTreeNode* node, const PointShadows* traced = nullptr) const;
   // The mean radiance of `count` rays drawn stratified from the cos^n lobe (n = `exponent`)
   // about `axis`: glossy reflection and rough transmission. Directions on the wrong side of
   // the surface (dot with `side` <= 0) carry nothing but count in the mean.
@@ -82,7 +96,7 @@ class WhittedIntegrator final : public Integrator {
                  const Rgb& branch, const MediumStack& media, RayKind kind, int depth, SampleContext& context,
                  RayTreeNode* node) const;
   Rgb direct_lighting(const Hit& hit, const Material& m, const Vec3& n, const Vec3& to_viewer, float time,
-                      SampleContext& context, RayTreeNode* node) const;
+                      SampleContext& context, RayTreeNode* node, const PointShadows* traced = nullptr) const;
   Rgb area_lighting(const Hit& hit, const Material& m, const Vec3& n, const Vec3& to_viewer, float time,
                     SampleContext& context, RayTreeNode* node) const;
 

@@ -188,6 +188,31 @@ TEST(NaiveIntersector, agrees_with_embree_on_occlusion_of_random_rays) {
   }
 }
 
+// Shadow rays in packets (rtcOccluded16) find what they find one by one, with durer's
+// watertight triangles and with Embree's own; the default (naive) loops.
+TEST(EmbreeIntersector, occluded_packet_agrees_with_occluded_ray_by_ray) {
+  enable_flush_denormals_on_this_thread();
+  const Scene scene = random_scene(10);
+  const std::vector<Ray> rays = random_rays(14, 16000);
+  for (const bool watertight : {true, false}) {
+    EmbreeOptions options;
+    options.watertight_triangles = watertight;
+    const auto embree = make_embree_intersector(scene, options);
+    int blocked = 0, disagree = 0;
+    for (size_t start = 0; start < rays.size(); start += 13) {  // packets of 13, and a short last one
+      const int count = int(std::min<size_t>(13, rays.size() - start));
+      bool packet[Intersector::kPacketSize];
+      embree->occluded_packet(&rays[start], count, packet);
+      for (int i = 0; i < count; ++i) {
+        blocked += packet[i];
+        disagree += packet[i] != embree->occluded(rays[start + size_t(i)]);
+      }
+    }
+    EXPECT_EQ(disagree, 0) << (watertight ? "watertight" : "native") << " triangles";
+    EXPECT_GT(blocked, 16000 / 4);
+  }
+}
+
 TEST(NaiveIntersector, occluded_agrees_with_intersect_on_the_same_backend) {
   const Scene scene = random_scene(9);
   const std::vector<Ray> rays = random_rays(13, 20000);

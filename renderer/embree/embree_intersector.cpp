@@ -500,7 +500,7 @@ namespace {
 class EmbreeIntersector final : public Intersector {
  public:
   EmbreeIntersector(const Scene& scene, const EmbreeOptions& options)
-      : scene_(scene), watertight_(options.watertight_triangles) {
+      : scene_(scene), watertight_(options.watertight_triangles), occlusion_packets_(scene.instances.empty()) {
     device_ = rtcNewDevice(nullptr);
     if (!device_) throw std::runtime_error("Embree: cannot create a device");
     if (options.build_stats) memory_.attach(device_);
@@ -586,11 +586,43 @@ class EmbreeIntersector final : public Intersector {
     }
   }
 
+  // rtcOccluded16 over the shadow rays of a packet of camera hits towards one light.
+  void occluded_packet(const Ray* rays, int count, bool* blocked) const override {
+    if (!occlusion_packets_) {
+      for (int i = 0; i < count; ++i) blocked[i] = occluded(rays[i]);
+      return;
+    }
+    alignas(64) int valid[16];
+    alignas(64) RTCRay16 packet;
+    for (int i = 0; i < 16; ++i) {
+      valid[i] = i < count ? -1 : 0;
+      const Ray& r = rays[i < count ? i : 0];
+      packet.org_x[i] = r.origin.x;
+      packet.org_y[i] = r.origin.y;
+      packet.org_z[i] = r.origin.z;
+      packet.dir_x[i] = r.direction.x;
+      packet.dir_y[i] = r.direction.y;
+      packet.dir_z[i] = r.direction.z;
+      packet.tnear[i] = r.t_min;
+      packet.tfar[i] = r.t_max;
+      packet.time[i] = r.time;
+      packet.mask[i] = 0xffffffffu;
+      packet.id[i] = unsigned(i);
+      packet.flags[i] = 0;
+    }
+    ShearedContext context(watertight_, rays, count);
+    rtcOccluded16(valid, scene_handle_, &context.embree, &packet);
+    for (int i = 0; i < count; ++i) blocked[i] = packet.tfar[i] < 0;
+  }
+
   std::string name() const override { return watertight_ ? "embree" : "embree (native triangles)"; }
 
  private:
   const Scene& scene_;
   bool watertight_;
+  // rtcOccluded16 into instanced geometry did not return (Embree 3.13.5, a two-instance glTF
+  // scene of the test suite): scenes with instances trace their shadow rays one by one.
+  bool occlusion_packets_;
   EmbreeMemoryCounter memory_;  // declared before the device, so it outlives it
   RTCDevice device_ = nullptr;
   RTCScene scene_handle_ = nullptr;

@@ -100,8 +100,9 @@ BareEmbreeReplay replay_with_bare_embree(const Scene& scene, const RecordedRays&
 
   result.closest.rays = rays.closest.size();
   result.shadow.rays = rays.shadow.size();
+  result.shadow_packets.rays = rays.shadow_packet_ray_count();
   result.primary_packets.rays = result.primary_single.rays = primary.size();
-  PassTimes closest_s, shadow_s, packets_s, single_s;
+  PassTimes closest_s, shadow_s, shadow_packets_s, packets_s, single_s;
   for (int r = 0; r < std::max(repeats, 1); ++r) {
     closest_s.add(timed_parallel_pass(rays.closest.size(), result.closest, [&](size_t i, uint64_t& hits,
                                                                                    uint64_t& disagree) {
@@ -124,6 +125,36 @@ BareEmbreeReplay replay_with_bare_embree(const Scene& scene, const RecordedRays&
       const bool blocked = ray.tfar < 0;
       hits += blocked;
       disagree += blocked != bool(rays.shadow_blocked[i]);
+    }));
+    shadow_packets_s.add(timed_parallel_pass(rays.shadow_packets.size(), result.shadow_packets, [&](size_t i,
+                                                                                                  uint64_t& hits,
+                                                                                                  uint64_t& disagree) {
+      const RecordedPacket& p = rays.shadow_packets[i];
+      alignas(64) int valid[16];
+      alignas(64) RTCRay16 packet;
+      for (int k = 0; k < 16; ++k) {
+        valid[k] = k < p.count ? -1 : 0;
+        const Ray& r = p.rays[size_t(k < p.count ? k : 0)];
+        packet.org_x[k] = r.origin.x;
+        packet.org_y[k] = r.origin.y;
+        packet.org_z[k] = r.origin.z;
+        packet.dir_x[k] = r.direction.x;
+        packet.dir_y[k] = r.direction.y;
+        packet.dir_z[k] = r.direction.z;
+        packet.tnear[k] = r.t_min;
+        packet.tfar[k] = r.t_max;
+        packet.time[k] = r.time;
+        packet.mask[k] = 0xffffffffu;
+        packet.id[k] = unsigned(k);
+        packet.flags[k] = 0;
+      }
+      ShearedContext context(watertight, p.rays.data(), p.count);
+      rtcOccluded16(valid, handle, &context.embree, &packet);
+      for (int k = 0; k < p.count; ++k) {
+        const bool blocked = packet.tfar[k] < 0;
+        hits += blocked;
+        disagree += blocked != bool((p.found_mask >> k) & 1u);
+      }
     }));
     packets_s.add(timed_parallel_pass(rays.packets.size(), result.primary_packets, [&](size_t i,
                                                                                            uint64_t& hits,
@@ -172,6 +203,7 @@ BareEmbreeReplay replay_with_bare_embree(const Scene& scene, const RecordedRays&
   }
   closest_s.store_medians(result.closest);
   shadow_s.store_medians(result.shadow);
+  shadow_packets_s.store_medians(result.shadow_packets);
   packets_s.store_medians(result.primary_packets);
   single_s.store_medians(result.primary_single);
   rtcReleaseScene(handle);

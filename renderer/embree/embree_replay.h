@@ -27,12 +27,15 @@ struct BareEmbreeReplay {
   double build_seconds = 0;
   ReplayPass closest;          // rtcIntersect1 over RecordedRays::closest
   ReplayPass shadow;           // rtcOccluded1 over RecordedRays::shadow
+  ReplayPass shadow_packets;   // rtcOccluded16 over RecordedRays::shadow_packets, one call per packet
   ReplayPass primary_packets;  // rtcIntersect16 over RecordedRays::packets, one call per packet
   ReplayPass primary_single;   // rtcIntersect1 over the same camera rays one by one
-  // The whole recording as the renderer traced it: closest + shadow + packets.
-  uint64_t rays() const { return closest.rays + shadow.rays + primary_packets.rays; }
-  double seconds() const { return closest.seconds + shadow.seconds + primary_packets.seconds; }
-  double cpu_seconds() const { return closest.cpu_seconds + shadow.cpu_seconds + primary_packets.cpu_seconds; }
+  // The whole recording as the renderer traced it: closest + shadow + both kinds of packets.
+  uint64_t rays() const { return closest.rays + shadow.rays + shadow_packets.rays + primary_packets.rays; }
+  double seconds() const { return closest.seconds + shadow.seconds + shadow_packets.seconds + primary_packets.seconds; }
+  double cpu_seconds() const {
+    return closest.cpu_seconds + shadow.cpu_seconds + shadow_packets.cpu_seconds + primary_packets.cpu_seconds;
+  }
 };
 
 // Builds Embree's BVH over `scene` exactly as make_embree_intersector() does and traces
