@@ -210,6 +210,27 @@ TEST(EmbreeIntersector, occluded_packet_agrees_with_occluded_ray_by_ray) {
     }
     EXPECT_EQ(disagree, 0) << (watertight ? "watertight" : "native") << " triangles";
     EXPECT_GT(blocked, 16000 / 4);
+    // Shadow-ray packets: 4 x 4 points around the foot of a light, all aimed at it, so the
+    // packet's directions span all four octants below it. (With Embree's coherent flag,
+    // rtcOccluded16 never returned on some shadow packets; these did not show it, but
+    // GltfReader.TwoNodesSharingOneMeshBecomeTwoInstancesAndBothRender hung, and is the test
+    // that would.)
+    int packets = 0;
+    for (float lx = -2.0f; lx <= 2.0f; lx += 0.5f)
+      for (float ly = -2.0f; ly <= 2.0f; ly += 0.5f) {
+        const Vec3 light(lx, ly, 3.0f);
+        Ray shadow[Intersector::kPacketSize];
+        for (int i = 0; i < 16; ++i) {
+          shadow[i].origin = {lx + 0.01f * float(i % 4 - 2), ly + 0.01f * float(i / 4 - 2), -3.0f};
+          shadow[i].direction = light - shadow[i].origin;
+          shadow[i].t_max = 0.999f;
+        }
+        bool packet[Intersector::kPacketSize];
+        embree->occluded_packet(shadow, 16, packet);
+        for (int i = 0; i < 16; ++i) EXPECT_EQ(packet[i], embree->occluded(shadow[i]));
+        ++packets;
+      }
+    EXPECT_EQ(packets, 81);
   }
 }
 

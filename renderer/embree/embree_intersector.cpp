@@ -500,7 +500,7 @@ namespace {
 class EmbreeIntersector final : public Intersector {
  public:
   EmbreeIntersector(const Scene& scene, const EmbreeOptions& options)
-      : scene_(scene), watertight_(options.watertight_triangles), occlusion_packets_(scene.instances.empty()) {
+      : scene_(scene), watertight_(options.watertight_triangles) {
     device_ = rtcNewDevice(nullptr);
     if (!device_) throw std::runtime_error("Embree: cannot create a device");
     if (options.build_stats) memory_.attach(device_);
@@ -588,10 +588,6 @@ class EmbreeIntersector final : public Intersector {
 
   // rtcOccluded16 over the shadow rays of a packet of camera hits towards one light.
   void occluded_packet(const Ray* rays, int count, bool* blocked) const override {
-    if (!occlusion_packets_) {
-      for (int i = 0; i < count; ++i) blocked[i] = occluded(rays[i]);
-      return;
-    }
     alignas(64) int valid[16];
     alignas(64) RTCRay16 packet;
     for (int i = 0; i < 16; ++i) {
@@ -610,7 +606,7 @@ class EmbreeIntersector final : public Intersector {
       packet.id[i] = unsigned(i);
       packet.flags[i] = 0;
     }
-    ShearedContext context(watertight_, rays, count);
+    ShearedContext context(watertight_, rays, count, /*coherent=*/false);
     rtcOccluded16(valid, scene_handle_, &context.embree, &packet);
     for (int i = 0; i < count; ++i) blocked[i] = packet.tfar[i] < 0;
   }
@@ -620,9 +616,6 @@ class EmbreeIntersector final : public Intersector {
  private:
   const Scene& scene_;
   bool watertight_;
-  // rtcOccluded16 into instanced geometry did not return (Embree 3.13.5, a two-instance glTF
-  // scene of the test suite): scenes with instances trace their shadow rays one by one.
-  bool occlusion_packets_;
   EmbreeMemoryCounter memory_;  // declared before the device, so it outlives it
   RTCDevice device_ = nullptr;
   RTCScene scene_handle_ = nullptr;

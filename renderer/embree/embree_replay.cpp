@@ -148,7 +148,7 @@ BareEmbreeReplay replay_with_bare_embree(const Scene& scene, const RecordedRays&
         packet.id[k] = unsigned(k);
         packet.flags[k] = 0;
       }
-      ShearedContext context(watertight, p.rays.data(), p.count);
+      ShearedContext context(watertight, p.rays.data(), p.count, /*coherent=*/false);
       rtcOccluded16(valid, handle, &context.embree, &packet);
       for (int k = 0; k < p.count; ++k) {
         const bool blocked = packet.tfar[k] < 0;

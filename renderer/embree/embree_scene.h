@@ -66,9 +66,12 @@ struct ShearedContext {
   ShearedContext(bool watertight, const Vec3& direction) : ShearedContext() {
     if (watertight) set(0, direction);
   }
-  // A packet of `count` coherent rays, padded to 16 lanes with the first, as the packets are.
-  ShearedContext(bool watertight, const Ray* rays, int count) : ShearedContext() {
-    embree.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  // A packet of `count` rays, padded to 16 lanes with the first, as the packets are.
+  // `coherent` (camera rays) lets Embree use its coherent traversal. Shadow rays converging on a
+  // light must not: with the flag, rtcOccluded16 never returned on some of their packets
+  // (Embree 3.13.5: a 10 M-triangle compact BVH, and an instanced glTF scene).
+  ShearedContext(bool watertight, const Ray* rays, int count, bool coherent = true) : ShearedContext() {
+    embree.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
     if (watertight)
       for (int i = 0; i < 16; ++i) set(unsigned(i), rays[i < count ? i : 0].direction);
   }
