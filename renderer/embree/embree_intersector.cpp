@@ -553,24 +553,7 @@ class EmbreeIntersector final : public Intersector {
   void intersect_packet(const Ray* rays, int count, Hit* hits, bool* found) const override {
     alignas(64) int valid[16];
     alignas(64) RTCRayHit16 packet;
-    for (int i = 0; i < 16; ++i) {
-      valid[i] = i < count ? -1 : 0;
-      const Ray& r = rays[i < count ? i : 0];
-      packet.ray.org_x[i] = r.origin.x;
-      packet.ray.org_y[i] = r.origin.y;
-      packet.ray.org_z[i] = r.origin.z;
-      packet.ray.dir_x[i] = r.direction.x;
-      packet.ray.dir_y[i] = r.direction.y;
-      packet.ray.dir_z[i] = r.direction.z;
-      packet.ray.tnear[i] = r.t_min;
-      packet.ray.tfar[i] = r.t_max;
-      packet.ray.time[i] = r.time;
-      packet.ray.mask[i] = 0xffffffffu;
-      packet.ray.id[i] = unsigned(i);
-      packet.ray.flags[i] = 0;
-      packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-      packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
-    }
+    fill_rayhit16(rays, count, valid, packet);
     ShearedContext context(watertight_, rays, count);
     rtcIntersect16(valid, scene_handle_, &context.embree, &packet);
     for (int i = 0; i < count; ++i) {
@@ -590,22 +573,7 @@ class EmbreeIntersector final : public Intersector {
   void occluded_packet(const Ray* rays, int count, bool* blocked) const override {
     alignas(64) int valid[16];
     alignas(64) RTCRay16 packet;
-    for (int i = 0; i < 16; ++i) {
-      valid[i] = i < count ? -1 : 0;
-      const Ray& r = rays[i < count ? i : 0];
-      packet.org_x[i] = r.origin.x;
-      packet.org_y[i] = r.origin.y;
-      packet.org_z[i] = r.origin.z;
-      packet.dir_x[i] = r.direction.x;
-      packet.dir_y[i] = r.direction.y;
-      packet.dir_z[i] = r.direction.z;
-      packet.tnear[i] = r.t_min;
-      packet.tfar[i] = r.t_max;
-      packet.time[i] = r.time;
-      packet.mask[i] = 0xffffffffu;
-      packet.id[i] = unsigned(i);
-      packet.flags[i] = 0;
-    }
+    fill_ray16(rays, count, valid, packet);
     ShearedContext context(watertight_, rays, count, /*coherent=*/false);
     rtcOccluded16(valid, scene_handle_, &context.embree, &packet);
     for (int i = 0; i < count; ++i) blocked[i] = packet.tfar[i] < 0;

@@ -132,22 +132,7 @@ BareEmbreeReplay replay_with_bare_embree(const Scene& scene, const RecordedRays&
       const RecordedPacket& p = rays.shadow_packets[i];
       alignas(64) int valid[16];
       alignas(64) RTCRay16 packet;
-      for (int k = 0; k < 16; ++k) {
-        valid[k] = k < p.count ? -1 : 0;
-        const Ray& r = p.rays[size_t(k < p.count ? k : 0)];
-        packet.org_x[k] = r.origin.x;
-        packet.org_y[k] = r.origin.y;
-        packet.org_z[k] = r.origin.z;
-        packet.dir_x[k] = r.direction.x;
-        packet.dir_y[k] = r.direction.y;
-        packet.dir_z[k] = r.direction.z;
-        packet.tnear[k] = r.t_min;
-        packet.tfar[k] = r.t_max;
-        packet.time[k] = r.time;
-        packet.mask[k] = 0xffffffffu;
-        packet.id[k] = unsigned(k);
-        packet.flags[k] = 0;
-      }
+      fill_ray16(p.rays.data(), p.count, valid, packet);
       ShearedContext context(watertight, p.rays.data(), p.count, /*coherent=*/false);
       rtcOccluded16(valid, handle, &context.embree, &packet);
       for (int k = 0; k < p.count; ++k) {
@@ -162,24 +147,7 @@ BareEmbreeReplay replay_with_bare_embree(const Scene& scene, const RecordedRays&
       const RecordedPacket& p = rays.packets[i];
       alignas(64) int valid[16];
       alignas(64) RTCRayHit16 packet;
-      for (int k = 0; k < 16; ++k) {
-        valid[k] = k < p.count ? -1 : 0;
-        const Ray& r = p.rays[size_t(k < p.count ? k : 0)];
-        packet.ray.org_x[k] = r.origin.x;
-        packet.ray.org_y[k] = r.origin.y;
-        packet.ray.org_z[k] = r.origin.z;
-        packet.ray.dir_x[k] = r.direction.x;
-        packet.ray.dir_y[k] = r.direction.y;
-        packet.ray.dir_z[k] = r.direction.z;
-        packet.ray.tnear[k] = r.t_min;
-        packet.ray.tfar[k] = r.t_max;
-        packet.ray.time[k] = r.time;
-        packet.ray.mask[k] = 0xffffffffu;
-        packet.ray.id[k] = unsigned(k);
-        packet.ray.flags[k] = 0;
-        packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-        packet.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-      }
+      fill_rayhit16(p.rays.data(), p.count, valid, packet);
       ShearedContext context(watertight, p.rays.data(), p.count);
       rtcIntersect16(valid, handle, &context.embree, &packet);
       for (int k = 0; k < p.count; ++k) {

@@ -52,6 +52,36 @@ RTCScene build_embree_scene(RTCDevice device, const Scene& scene, const EmbreeOp
 // per candidate triangle. A callback uses lane i's shear only while the ray it is given
 // still has the direction the shear was computed from; an instance's transform changes the
 // direction, and the callback then computes the shear itself.
+// Lanes [0, count) of a 16-wide packet from `rays`, the rest padded with the first ray and
+// marked invalid, as rtcIntersect16 and rtcOccluded16 take them.
+inline void fill_ray16(const Ray* rays, int count, int* valid, RTCRay16& packet) {
+  for (int i = 0; i < 16; ++i) {
+    valid[i] = i < count ? -1 : 0;
+    const Ray& r = rays[i < count ? i : 0];
+    packet.org_x[i] = r.origin.x;
+    packet.org_y[i] = r.origin.y;
+    packet.org_z[i] = r.origin.z;
+    packet.dir_x[i] = r.direction.x;
+    packet.dir_y[i] = r.direction.y;
+    packet.dir_z[i] = r.direction.z;
+    packet.tnear[i] = r.t_min;
+    packet.tfar[i] = r.t_max;
+    packet.time[i] = r.time;
+    packet.mask[i] = 0xffffffffu;
+    packet.id[i] = unsigned(i);
+    packet.flags[i] = 0;
+  }
+}
+
+// The same with no hit yet, for rtcIntersect16.
+inline void fill_rayhit16(const Ray* rays, int count, int* valid, RTCRayHit16& packet) {
+  fill_ray16(rays, count, valid, packet.ray);
+  for (int i = 0; i < 16; ++i) {
+    packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+    packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+  }
+}
+
 struct ShearedContext {
   struct Lane {
     float dx, dy, dz;  // the direction the shear is for (no initialiser: nothing to zero per trace)
