@@ -65,6 +65,9 @@ def light_strategies():
         # POV-Ray's "adaptive 1": a 3 x 3 grid of rays first (N >= 9).
         ("lights", "stratified+adaptive-penumbra level 1", [16, 64],
          lambda b: base + ["--light-sampling", "stratified", "--adaptive-penumbra", "--adaptive-penumbra-level", "1"]),
+        # The same, with the sub-grids taken as wholly lit integrated by Lambert's formula.
+        ("lights", "stratified+adaptive-penumbra level 1, exact lit", [16, 64],
+         lambda b: base + ["--light-sampling", "stratified", "--adaptive-penumbra-level", "1", "--exact-lit-subgrids"]),
     ]
 
 
