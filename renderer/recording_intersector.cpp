@@ -64,26 +64,27 @@ bool RecordingIntersector::occluded(const Ray& ray) const {
   return blocked;
 }
 
-void RecordingIntersector::intersect_packet(const Ray* rays, int count, Hit* hits, bool* found) const {
-  backend_.intersect_packet(rays, count, hits, found);
+namespace {
+// A packet's rays with what the backend found for each (hit, or occluded).
+RecordedPacket record_packet(const Ray* rays, int count, const bool* found) {
   RecordedPacket packet;
   packet.count = uint8_t(count);
   for (int i = 0; i < count; ++i) {
     packet.rays[size_t(i)] = rays[i];
     if (found[i]) packet.found_mask |= uint16_t(1u << i);
   }
-  buffers_->rays.local().packets.push_back(packet);
+  return packet;
+}
+}  // namespace
+
+void RecordingIntersector::intersect_packet(const Ray* rays, int count, Hit* hits, bool* found) const {
+  backend_.intersect_packet(rays, count, hits, found);
+  buffers_->rays.local().packets.push_back(record_packet(rays, count, found));
 }
 
 void RecordingIntersector::occluded_packet(const Ray* rays, int count, bool* blocked) const {
   backend_.occluded_packet(rays, count, blocked);
-  RecordedPacket packet;
-  packet.count = uint8_t(count);
-  for (int i = 0; i < count; ++i) {
-    packet.rays[size_t(i)] = rays[i];
-    if (blocked[i]) packet.found_mask |= uint16_t(1u << i);
-  }
-  buffers_->rays.local().shadow_packets.push_back(packet);
+  buffers_->rays.local().shadow_packets.push_back(record_packet(rays, count, blocked));
 }
 
 std::string RecordingIntersector::name() const { return backend_.name() + " (recording)"; }
