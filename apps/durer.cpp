@@ -45,6 +45,7 @@ struct AccelChoice {
 // Settings a user may override on the command line; unset ones keep the scene's.
 struct SettingOverrides {
   std::optional<int> width, height, spp, max_depth, tile_size;
+  std::vector<int> crop;  // x, y, width, height
   std::optional<double> min_contribution;
   std::optional<uint64_t> seed;
   int threads = 0;
@@ -64,6 +65,11 @@ struct SettingOverrides {
   void add_to(CLI::App& app) {
     app.add_option("--width", width, "Image width in pixels (default: the scene's)");
     app.add_option("--height", height, "Image height in pixels (default: the scene's)");
+    app.add_option("--crop", crop,
+                   "Render only the pixels of X,Y,W,H (a W x H window whose top-left pixel is X,Y) of the "
+                   "--width x --height image; the output is W x H, each pixel as the whole render gives it")
+        ->expected(4)
+        ->delimiter(',');
     app.add_option("--spp", spp, "Samples per pixel (default 1: one ray through each pixel centre)");
     app.add_option("--max-depth", max_depth, "Maximum recursion depth of reflected/refracted rays (default 8)");
     app.add_option("--min-contribution", min_contribution,
@@ -226,6 +232,8 @@ struct SettingOverrides {
     if (s.variance_min_samples < 2) throw std::invalid_argument("--variance-min-samples must be at least 2");
     if (s.width <= 0 || s.height <= 0)
       throw std::invalid_argument(fmt::format("resolution must be positive, got {}x{}", s.width, s.height));
+    if (!crop.empty()) s.crop = CropWindow{crop[0], crop[1], crop[2], crop[3]};
+    if (const std::string e = crop_window_error(s); !e.empty()) throw std::invalid_argument(e);
     if (s.samples_per_pixel <= 0) throw std::invalid_argument("--spp must be positive");
     if (s.max_depth < 0) throw std::invalid_argument("--max-depth must not be negative");
     if (s.tile_size <= 0) throw std::invalid_argument("--tile-size must be positive");
@@ -324,18 +332,20 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
                           : "off";
   if (s.light_samples > 0) meta.strings["durer:light_samples"] = std::to_string(s.light_samples);
   meta.strings["durer:filter"] = reconstruction_filter_name(s.filter);
+  if (s.crop.active())
+    meta.strings["durer:crop"] = fmt::format("{},{},{},{} of {}x{}", s.crop.x, s.crop.y, s.crop.width, s.crop.height, s.width, s.height);
   meta.strings["durer:spectral"] = renders_spectrally(scene, s) ? "on" : "off";
   for (const std::string& out : outputs) write_image(out, film, meta, {half_float, "", ""});
 
   const RayCounters& r = stats.rays;
   fmt::print(stderr,
-             "durer: {} {}x{} {} spp on {} threads: {} (CPU {:.3f} s) | {} primary, {} shadow, {} secondary rays | "
+             "durer: {} {} {} spp on {} threads: {} (CPU {:.3f} s) | {} primary, {} shadow, {} secondary rays | "
              "{:.2f} Mrays/s | "
              "{:.2f} samples/pixel{} | {} non-finite samples | wrote {}\n",
-             label, s.width, s.height, s.samples_per_pixel, threads.thread_count(), format_duration(stats.seconds),
+             label, s.crop.active() ? fmt::format("{}x{} (crop {}x{} at {},{})", s.width, s.height, s.crop.width, s.crop.height, s.crop.x, s.crop.y) : fmt::format("{}x{}", s.width, s.height), s.samples_per_pixel, threads.thread_count(), format_duration(stats.seconds),
              stats.cpu_seconds,
              r.primary, r.shadow, r.secondary, double(r.total()) / stats.seconds * 1e-6,
-             double(stats.camera_samples) / (double(s.width) * s.height),
+             double(stats.camera_samples) / double(std::max<uint64_t>(1, stats.pixels_sampled)),
              r.shadow_saved > 0 ? fmt::format(" | {} shadow rays saved by adaptive penumbra sampling", r.shadow_saved)
                                 : std::string(),
              r.nonfinite_samples, fmt::join(outputs, ", "));

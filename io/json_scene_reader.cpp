@@ -307,6 +307,13 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
     if (rs.contrast_max_depth < 0 || rs.contrast_max_depth > 8) r.fail("contrast_max_depth", "must be in [0, 8]");
     if (rs.variance_min_samples < 2) r.fail("variance_min_samples", "must be at least 2");
     if (rs.width <= 0 || rs.height <= 0) r.fail("width", "resolution must be positive");
+    if (s.contains("crop")) {
+      const json& c = s.at("crop");
+      if (!c.is_array() || c.size() != 4 || !std::all_of(c.begin(), c.end(), [](const json& v) { return v.is_number_integer(); }))
+        r.fail("crop", "must be [x, y, width, height] in pixels");
+      rs.crop = CropWindow{c[0].get<int>(), c[1].get<int>(), c[2].get<int>(), c[3].get<int>()};
+      if (const std::string e = crop_window_error(rs); !e.empty()) r.fail("crop", e);
+    }
     if (rs.samples_per_pixel <= 0) r.fail("spp", "must be positive");
     if (rs.max_depth < 0) r.fail("max_depth", "must not be negative");
   }

@@ -86,4 +86,15 @@ const char* reconstruction_filter_name(ReconstructionFilter f) {
   return f == ReconstructionFilter::Box ? "box" : "gaussian";
 }
 
+std::string crop_window_error(const RenderSettings& s) {
+  const CropWindow& c = s.crop;
+  if (c.width == 0 && c.height == 0 && c.x == 0 && c.y == 0) return "";
+  if (c.width <= 0 || c.height <= 0) return "crop window width and height must be positive";
+  if (c.x < 0 || c.y < 0 || c.x + c.width > s.width || c.y + c.height > s.height)
+    return "crop window " + std::to_string(c.width) + "x" + std::to_string(c.height) + " at (" + std::to_string(c.x) +
+           ", " + std::to_string(c.y) + ") does not fit the " + std::to_string(s.width) + "x" +
+           std::to_string(s.height) + " image";
+  return "";
+}
+
 }  // namespace durer

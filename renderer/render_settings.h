@@ -38,9 +38,20 @@ enum class ReconstructionFilter {
   Gaussian,  // radius 1.5 pixels, standard deviation 0.5 pixel, truncated and renormalised
 };
 
+// A crop window: only these pixels of the width x height image are rendered, and the film is
+// this size (Mitsuba's crop_offset/crop_size, pbrt's --pixelbounds). Each pixel is the one the
+// whole render would give: same camera rays, same seeds, and with a wide filter the samples of
+// the pixels just outside the window are taken too.
+struct CropWindow {
+  int x = 0, y = 0;
+  int width = 0, height = 0;  // 0: no crop, the whole image
+  bool active() const { return width > 0 && height > 0; }
+};
+
 struct RenderSettings {
   int width = 512;
   int height = 512;
+  CropWindow crop;
   int samples_per_pixel = 1;
   int max_depth = 8;
   // A path stops when its throughput (the weight its radiance has in the pixel) falls below
@@ -102,5 +113,7 @@ const char* spectral_mode_name(SpectralMode m);
 const char* sample_pattern_name(SamplePattern p);
 const char* pixel_sampling_name(PixelSampling p);
 const char* reconstruction_filter_name(ReconstructionFilter f);
+// Why the crop window does not fit the image ("" when it does, or when there is none).
+std::string crop_window_error(const RenderSettings& s);
 
 }  // namespace durer

@@ -87,7 +87,7 @@ struct TileBuffer {
   int x0 = 0, y0 = 0, w = 0, h = 0;  // covered region including the margin
   std::vector<int64_t> sum;          // 4 per pixel: r, g, b, weight
   void init(int ax0, int ay0, int ax1, int ay1) {
-    x0 = ax0, y0 = ay0, w = ax1 - ax0, h = ay1 - ay0;
+    x0 = ax0, y0 = ay0, w = std::max(0, ax1 - ax0), h = std::max(0, ay1 - ay0);
     sum.assign(size_t(w) * h * 4, 0);
   }
   // Rounded half away from zero, as llround, but inline: this runs four times per sample.
@@ -296,11 +296,19 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
                   const ProgressCallback& progress) {
   const int width = settings.width, height = settings.height, spp = settings.samples_per_pixel;
   const int tile = settings.tile_size > 0 ? settings.tile_size : 16;
-  const int tiles_x = (width + tile - 1) / tile, tiles_y = (height + tile - 1) / tile;
-  Film film(width, height);
-  const Camera camera(scene.camera, width, height);
   const FilterKernel filter{settings.filter};
   const int margin = filter.margin();
+  // The film's pixels [fx0, fx1) x [fy0, fy1): the crop window, or the whole image.
+  const bool cropped = settings.crop.active();
+  const int fx0 = cropped ? settings.crop.x : 0, fy0 = cropped ? settings.crop.y : 0;
+  const int fx1 = cropped ? settings.crop.x + settings.crop.width : width;
+  const int fy1 = cropped ? settings.crop.y + settings.crop.height : height;
+  // The sampled pixels: a wide filter also needs the samples of the pixels within its margin.
+  const int sx0 = std::max(0, fx0 - margin), sy0 = std::max(0, fy0 - margin);
+  const int sx1 = std::min(width, fx1 + margin), sy1 = std::min(height, fy1 + margin);
+  const int tiles_x = (sx1 - sx0 + tile - 1) / tile, tiles_y = (sy1 - sy0 + tile - 1) / tile;
+  Film film(fx1 - fx0, fy1 - fy0);
+  const Camera camera(scene.camera, width, height);
   const bool moving = scene.has_motion();
   std::vector<TileBuffer> buffers(size_t(tiles_x) * tiles_y);
   std::atomic<uint64_t> samples_done{0};
@@ -311,17 +319,18 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
   const auto start = std::chrono::steady_clock::now();
   const double cpu_start = process_cpu_seconds();
   {
-    ProgressReporter reporter(progress, pixels_done, uint64_t(width) * height, rays_done);
+    ProgressReporter reporter(progress, pixels_done, uint64_t(sx1 - sx0) * (sy1 - sy0), rays_done);
     // On a thread with a worker's large stack: the calling thread traces tiles too, and deep
     // Whitted recursion must not overflow its (usually 8 MB) stack.
     run_on_tracing_stack([&] {
       tbb::parallel_for(0, tiles_x * tiles_y, [&](int tile_index) {
         enable_flush_denormals_on_this_thread();
-        const int x0 = (tile_index % tiles_x) * tile, y0 = (tile_index / tiles_x) * tile;
-        const int x1 = std::min(x0 + tile, width), y1 = std::min(y0 + tile, height);
+        const int x0 = sx0 + (tile_index % tiles_x) * tile, y0 = sy0 + (tile_index / tiles_x) * tile;
+        const int x1 = std::min(x0 + tile, sx1), y1 = std::min(y0 + tile, sy1);
         TileBuffer& buffer = buffers[size_t(tile_index)];
-        buffer.init(std::max(0, x0 - margin), std::max(0, y0 - margin), std::min(width, x1 + margin),
-                    std::min(height, y1 + margin));
+        // The tile's share of the film: its pixels and its filter margin, inside the film.
+        buffer.init(std::max(fx0, x0 - margin), std::max(fy0, y0 - margin), std::min(fx1, x1 + margin),
+                    std::min(fy1, y1 + margin));
         SampleCounts counts;
         const CameraSampleTracer tracer(camera, integrator, settings, moving, counts);
         if (settings.pixel_sampling == PixelSampling::Uniform) {
@@ -419,7 +428,7 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
           // resolves its pixels itself, in parallel, and no serial merge is needed.
           for (int ly = 0; ly < buffer.h; ++ly)
             for (int lx = 0; lx < buffer.w; ++lx)
-              film.at(buffer.x0 + lx, buffer.y0 + ly) = resolve(&buffer.sum[(size_t(ly) * buffer.w + lx) * 4]);
+              film.at(buffer.x0 + lx - fx0, buffer.y0 + ly - fy0) = resolve(&buffer.sum[(size_t(ly) * buffer.w + lx) * 4]);
           std::vector<int64_t>().swap(buffer.sum);
         }
         RayCounters& tile_counters = counts.rays;
@@ -434,11 +443,12 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
   if (margin > 0) {
     // Wider filters: merge the overlapping tiles (integer sums: the order does not matter)
     // and normalise by the weights.
-    std::vector<int64_t> sums(size_t(width) * height * 4, 0);
+    const int film_w = fx1 - fx0;
+    std::vector<int64_t> sums(size_t(film_w) * (fy1 - fy0) * 4, 0);
     for (const TileBuffer& b : buffers)
       for (int ly = 0; ly < b.h; ++ly)
         for (int lx = 0; lx < b.w; ++lx) {
-          const size_t i = (size_t(b.y0 + ly) * width + (b.x0 + lx)) * 4, li = (size_t(ly) * b.w + lx) * 4;
+          const size_t i = (size_t(b.y0 + ly - fy0) * film_w + (b.x0 + lx - fx0)) * 4, li = (size_t(ly) * b.w + lx) * 4;
           for (int c = 0; c < 4; ++c) sums[i + c] += b.sum[li + c];
         }
     for (size_t i = 0; i < film.pixels().size(); ++i) film.pixels()[i] = resolve(&sums[4 * i]);
@@ -446,6 +456,7 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   stats.cpu_seconds = process_cpu_seconds() - cpu_start;
   stats.camera_samples = samples_done.load();
+  stats.pixels_sampled = uint64_t(sx1 - sx0) * (sy1 - sy0);
   stats.rays = totals;
   return film;
 }

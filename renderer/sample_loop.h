@@ -24,6 +24,7 @@ struct RenderStats {
   RayCounters rays;
   int threads = 0;
   uint64_t camera_samples = 0;  // adaptive sampling takes a different number per pixel
+  uint64_t pixels_sampled = 0;  // the image, or the crop window and the filter's margin around it
 };
 
 // Where one camera sample looks: film position, lens position and time in the shutter.

@@ -106,6 +106,13 @@ TEST_F(Cli, negative_width_on_the_command_line_is_a_one_line_error) {
   expect_one_line_error("render " + quoted(scene) + " --width -5 " + output_option(), "-5");
 }
 
+TEST_F(Cli, crop_window_outside_the_image_is_a_one_line_error) {
+  const fs::path scene = write_scene("small.nff", kSmallScene);
+  expect_one_line_error("render " + quoted(scene) + " --crop 20,0,16,8 " + output_option(),
+                        "crop window 16x8 at (20, 0) does not fit the 32x32 image");
+  expect_one_line_error("render " + quoted(scene) + " --crop 1,2,3 " + output_option(), "crop");
+}
+
 TEST_F(Cli, unknown_triangle_test_is_a_one_line_error_naming_the_option) {
   const fs::path scene = write_scene("small.nff", kSmallScene);
   expect_one_line_error("render " + quoted(scene) + " --triangles fast " + output_option(), "--triangles");
@@ -160,6 +167,17 @@ TEST_F(Cli, render_with_two_outputs_writes_both) {
   EXPECT_EQ(files_in(images_), (std::set<std::string>{"a.exr", "b.png"}));
   EXPECT_EQ(first_bytes(images_ / "a.exr", 4), std::string("\x76\x2f\x31\x01", 4));
   EXPECT_EQ(first_bytes(images_ / "b.png", 4), std::string("\x89PNG", 4));
+}
+
+TEST_F(Cli, render_with_a_crop_window_writes_an_image_of_the_windows_size) {
+  const fs::path scene = write_scene("small.nff", kSmallScene);
+  const auto result = run_durer("render " + quoted(scene) + " --crop 5,9,12,7 -o " + quoted(images_ / "c.png"));
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_NE(result.output.find("32x32 (crop 12x7 at 5,9)"), std::string::npos) << result.output;
+  // PNG's IHDR: width and height, big-endian, at bytes 16 and 20.
+  const std::string header = first_bytes(images_ / "c.png", 24);
+  ASSERT_EQ(header.size(), 24u);
+  EXPECT_EQ(std::string(header.data() + 16, 8), std::string("\0\0\0\x0c\0\0\0\x07", 8));
 }
 
 const char* const kRenderOptions[] = {"--width", "--height", "--spp", "--threads", "--max-depth", "--seed", "-o"};

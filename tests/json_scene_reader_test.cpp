@@ -320,6 +320,14 @@ TEST(JsonSceneReader, sampling_choices_are_read_and_sobol_is_for_pixels_only) {
   expect_error_at_path(R"({"render": {"adaptive_penumbra_level": 6}})", "scene.render.adaptive_penumbra_level",
                        "must be in [0, 5]");
   expect_error_at_path(R"({"render": {"contrast_metric": "l2"}})", "scene.render.contrast_metric", "unknown value 'l2'");
+  const Scene cropped = read_json_scene(R"({"render": {"width": 64, "height": 48, "crop": [8, 4, 16, 20]}})", "crop.json");
+  EXPECT_EQ(cropped.settings.crop.x, 8);
+  EXPECT_EQ(cropped.settings.crop.y, 4);
+  EXPECT_EQ(cropped.settings.crop.width, 16);
+  EXPECT_EQ(cropped.settings.crop.height, 20);
+  expect_error_at_path(R"({"render": {"width": 64, "height": 48, "crop": [8, 40, 16, 20]}})", "scene.render.crop",
+                       "does not fit the 64x48 image");
+  expect_error_at_path(R"({"render": {"crop": [8, 4, 16]}})", "scene.render.crop", "must be [x, y, width, height]");
 }
 
 TEST(JsonSceneReader, non_positive_resolution_is_an_error_naming_the_path) {

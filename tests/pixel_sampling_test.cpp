@@ -221,5 +221,59 @@ TEST(PixelSampling, every_strategy_is_bit_identical_with_one_two_and_eight_threa
   }
 }
 
+// A crop window renders the pixels the whole image would have, bit for bit: the same camera
+// rays and seeds, shared adaptive corners, and (with a wide filter) the samples of the pixels
+// just outside the window.
+TEST(PixelSampling, crop_window_gives_the_whole_renders_pixels) {
+  std::stringstream nff;
+  spd::write_spd_scene("balls", 2, nff);
+  Scene scene = read_nff(nff, "balls-2");
+  scene.settings.width = 40;
+  scene.settings.height = 32;
+  scene.settings.samples_per_pixel = 8;
+  for (PixelSampling sampling : {PixelSampling::Uniform, PixelSampling::AdaptiveContrast, PixelSampling::AdaptiveVariance}) {
+    for (ReconstructionFilter filter : {ReconstructionFilter::Box, ReconstructionFilter::Gaussian}) {
+      scene.settings.pixel_sampling = sampling;
+      scene.settings.filter = filter;
+      scene.settings.crop = CropWindow{};
+      const Film whole = render(scene, 2);
+      // Windows inside, at the corner, and at the far edge; one not aligned to tiles or packets.
+      for (const CropWindow& c : {CropWindow{13, 5, 9, 11}, CropWindow{0, 0, 17, 3}, CropWindow{23, 30, 17, 2}}) {
+        scene.settings.crop = c;
+        RenderStats stats;
+        const Film part = render(scene, 2, &stats);
+        ASSERT_EQ(part.width(), c.width);
+        ASSERT_EQ(part.height(), c.height);
+        int differing = 0;
+        for (int y = 0; y < c.height; ++y)
+          for (int x = 0; x < c.width; ++x) {
+            const Rgb a = part.at(x, y), b = whole.at(c.x + x, c.y + y);
+            differing += std::memcmp(&a, &b, sizeof(Rgb)) != 0;
+          }
+        EXPECT_EQ(differing, 0) << pixel_sampling_name(sampling) << " " << reconstruction_filter_name(filter) << " crop at "
+                                << c.x << "," << c.y;
+        // Only the window is traced (and, with a wide filter, its margin).
+        EXPECT_LT(stats.pixels_sampled, uint64_t(40 * 32) / 2);
+        EXPECT_GE(stats.pixels_sampled, uint64_t(c.width) * c.height);
+      }
+    }
+  }
+}
+
+TEST(PixelSampling, crop_window_must_fit_the_image) {
+  RenderSettings s;
+  s.width = 40;
+  s.height = 30;
+  EXPECT_EQ(crop_window_error(s), "");
+  s.crop = CropWindow{30, 0, 10, 30};
+  EXPECT_EQ(crop_window_error(s), "");
+  s.crop = CropWindow{31, 0, 10, 30};
+  EXPECT_EQ(crop_window_error(s), "crop window 10x30 at (31, 0) does not fit the 40x30 image");
+  s.crop = CropWindow{0, 0, 0, 5};
+  EXPECT_NE(crop_window_error(s), "");
+  s.crop = CropWindow{-1, 0, 5, 5};
+  EXPECT_NE(crop_window_error(s), "");
+}
+
 }  // namespace
 }  // namespace durer
