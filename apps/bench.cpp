@@ -45,6 +45,11 @@ struct BenchOptions {
   int threads = 2;
   int ladder_size = 128;
   int limit_size = 1024;
+  // The Embree/naive ratios of the targets' rungs, on the rays of an image this size: a band of
+  // `band_rows` full rows across its middle (a crop window), which naive can afford.
+  int band_size = 1024;
+  int band_rows = 32;
+  bool run_band = true;
   std::string limit_scene;  // empty: balls.nff from the shared folder
   int probe_level = 7;
   int probe_size = 1024;
@@ -355,6 +360,63 @@ std::vector<Series> ladder(const BenchOptions& opt) {
   return all;
 }
 
+// ---------------------------------------------------------------------------------------
+// The targets' ratios on the rays of a large image
+
+// Embree against naive on the same rays of a band_size^2 render: a band of full rows across
+// the image's middle, rendered as a crop window by both backends. Embree's time per ray falls
+// as the image grows (neighbouring rays share more of the BVH in cache) and naive's does not,
+// so the ratio depends on the image; REFERENCE.md's raw 360x and 3,900x are measured on 1024^2
+// rays. Embree also renders the whole image, to show how far the band is from its average.
+json measure_band(const std::string& series, size_t triangles, const BenchOptions& opt) {
+  const Scene scene = series == "height-field" ? height_field(triangles) : uv_sphere(triangles);
+  RenderSettings whole = bench_settings(scene, opt.band_size, opt.threads);
+  RenderSettings band = whole;
+  const int rows = std::min(opt.band_rows, opt.band_size);
+  band.crop = CropWindow{0, (opt.band_size - rows) / 2, opt.band_size, rows};
+  const auto embree = make_embree_intersector(scene, opt.embree_options());
+  const auto naive = make_naive_intersector(scene);
+  render_once(scene, *embree, band);  // warm-up
+  RenderTimes embree_band, embree_whole, naive_band;
+  time_renders(scene, *embree, band, embree_band, 3, 0.5);
+  const TimedRender n = render_once(scene, *naive, band);
+  naive_band.add(n);
+  while (naive_band.wall.size() < 3 && n.stats.seconds < 0.3) naive_band.add(render_once(scene, *naive, band));
+  // As many Embree renders again after naive's, so that both medians span the same stretch
+  // of a shared machine's load.
+  time_renders(scene, *embree, band, embree_band, embree_band.wall.size(), 0);
+  const TimedRender w = render_once(scene, *embree, whole);
+  embree_whole.add(w);
+  time_renders(scene, *embree, whole, embree_whole, 2, 0);
+  const uint64_t band_rays = n.stats.rays.total(), whole_rays = w.stats.rays.total();
+  const double e_ns = median(embree_band.wall) * 1e9 / double(band_rays);
+  const double e_cpu_ns = median(embree_band.cpu) * 1e9 / double(band_rays);
+  const double n_ns = median(naive_band.wall) * 1e9 / double(band_rays);
+  const double n_cpu_ns = median(naive_band.cpu) * 1e9 / double(band_rays);
+  const json j = {{"series", series},
+                  {"triangles", triangles},
+                  {"image", opt.band_size},
+                  {"band", {{"x", band.crop.x}, {"y", band.crop.y}, {"width", band.crop.width}, {"height", band.crop.height}}},
+                  {"band_rays", band_rays},
+                  {"embree_ns_per_ray", e_ns},
+                  {"embree_cpu_ns_per_ray", e_cpu_ns},
+                  {"embree_renders", embree_band.wall.size()},
+                  {"naive_ns_per_ray", n_ns},
+                  {"naive_cpu_ns_per_ray", n_cpu_ns},
+                  {"naive_renders", naive_band.wall.size()},
+                  {"ratio", n_ns / e_ns},
+                  {"ratio_cpu", n_cpu_ns / e_cpu_ns},
+                  {"whole_image_rays", whole_rays},
+                  {"embree_whole_image_ns_per_ray", median(embree_whole.wall) * 1e9 / double(whole_rays)},
+                  {"embree_whole_image_cpu_ns_per_ray", median(embree_whole.cpu) * 1e9 / double(whole_rays)}};
+  std::cerr << fmt::format("  {} of {} triangles, band of {} rows of {}^2 ({} rays): embree {:.0f} CPU-ns/ray (whole "
+                           "image {:.0f}), naive {:.0f}: {:.0f}x by CPU time, {:.0f}x by wall-clock\n",
+                           series, fmt_count(triangles), rows, opt.band_size, fmt_count(band_rays), e_cpu_ns,
+                           j["embree_whole_image_cpu_ns_per_ray"].get<double>(), n_cpu_ns, n_cpu_ns / e_cpu_ns,
+                           n_ns / e_ns);
+  return j;
+}
+
 json measurement_json(const Measurement& m, const Rung& r, bool embree) {
   json j = {{"extrapolated", m.extrapolated}, {"rays", m.rays},         {"render_s", m.render_s},
             {"cpu_render_s", m.cpu_render_s}, {"renders", m.renders}, {"ns_per_ray", m.ns_per_ray},
@@ -601,10 +663,20 @@ json targets_and_figures(const std::vector<Rung>& rungs, const json& report) {
       if (!r || !r->naive.present) continue;
       const double ratio = r->naive.ns_per_ray / r->embree.ns_per_ray;
       const double ratio_cpu = r->naive.cpu_ns_per_ray / r->embree.cpu_ns_per_ray;
-      target(fmt::format("Embree/naive speed-up in the renderer, {} of {} triangles{}", series, fmt_count(n),
+      target(fmt::format("Embree/naive speed-up in the renderer, {} of {} triangles, the {}^2 ladder{}", series,
+                         fmt_count(n), report["settings"].value("ladder_image", 0),
                          r->naive.extrapolated ? " (naive extrapolated)" : ""),
              ratio, ratio_cpu, fmt::format(">= {}", goal), ratio_cpu >= goal);
     }
+  for (const json& b : report.value("bands", json::array())) {
+    const size_t n = b["triangles"].get<size_t>();
+    const double goal = n == 4096 ? 300 : 3000;
+    target(fmt::format("Embree/naive speed-up in the renderer, {} of {} triangles, on a band of {} rows of a {}^2 image",
+                       b["series"].get<std::string>(), fmt_count(n), b["band"]["height"].get<int>(),
+                       b["image"].get<int>()),
+           b["ratio"].get<double>(), b["ratio_cpu"].get<double>(), fmt::format(">= {}", goal),
+           b["ratio_cpu"].get<double>() >= goal);
+  }
   for (const char* series : {"sphere-mesh", "height-field"})
   for (size_t n : {size_t(1000000), size_t(10000000)}) {
     const Rung* r = find_rung(rungs, series, n);
@@ -722,6 +794,8 @@ int run(const BenchOptions& opt) {
                         {"ladder_image", opt.ladder_size},
                         {"naive_budget_s_per_series", opt.naive_budget_s},
                         {"limit_image", opt.limit_size},
+                        {"band_image", opt.band_size},
+                        {"band_rows", opt.band_rows},
                         {"triangles", opt.triangles},
                         {"probe_level", opt.probe_level},
                         {"probe_image", opt.probe_size},
@@ -746,6 +820,15 @@ int run(const BenchOptions& opt) {
                       {"naive", measurement_json(r.naive, r, false)}});
     report["rungs"] = list;
     write_csv(rungs, out / "bench.csv");
+  }
+  if (opt.run_band && opt.run_naive) {
+    std::cerr << "Embree against naive on a band of " << opt.band_rows << " rows of a " << opt.band_size << "^2 image\n";
+    json bands = json::array();
+    for (const char* series : {"sphere-mesh", "height-field"}) {
+      if (!opt.series.empty() && std::find(opt.series.begin(), opt.series.end(), series) == opt.series.end()) continue;
+      for (size_t n : {size_t(4096), size_t(65536)}) bands.push_back(measure_band(series, n, opt));
+    }
+    report["bands"] = bands;
   }
   if (opt.run_limit) {
     std::cerr << "limit: renderer against bare Embree at " << opt.limit_size << "^2\n";
@@ -782,7 +865,7 @@ int main(int argc, char** argv) {
   using namespace durer::bench;
   BenchOptions opt;
   int memory_probe = 0;
-  bool no_ladder = false, no_naive = false, no_limit = false, no_probe = false, no_plot = false;
+  bool no_ladder = false, no_naive = false, no_limit = false, no_probe = false, no_plot = false, no_band = false;
   CLI::App app{"durer-bench: Embree against the naive backend, from 10 to 10^7 primitives"};
   app.add_option("--out", opt.out_dir, "Folder for bench.csv, bench.json and the chart (default bench-results)");
   app.add_flag("--quick", opt.quick, "A small ladder, the limit at 256^2 and the memory probe at level 4");
@@ -793,6 +876,11 @@ int main(int argc, char** argv) {
   app.add_option("--ladder-size", opt.ladder_size, "Image edge of the ladder's renders (default 128)");
   app.add_option("--limit-size", opt.limit_size, "Image edge of the renderer/bare-Embree comparison (default 1024)");
   app.add_option("--limit-scene", opt.limit_scene, "Scene of that comparison (default: balls.nff of ../shared/spd)");
+  app.add_option("--band-size", opt.band_size,
+                 "Image edge for the Embree/naive targets' ratios (default 1024, the rays of REFERENCE.md's raw "
+                 "figures): both backends render a band of --band-rows full rows across its middle");
+  app.add_option("--band-rows", opt.band_rows, "Rows of that band (default 32)");
+  app.add_flag("--no-band", no_band, "Skip the band (the targets' ratios are then only the ladder's)");
   app.add_option("--probe-level", opt.probe_level, "Sphereflake level of the memory probe (default 7)");
   app.add_option("--probe-size", opt.probe_size, "Image edge of the memory probe (default 1024)");
   app.add_flag("--no-ladder", no_ladder, "Skip the ladder");
@@ -818,11 +906,15 @@ int main(int argc, char** argv) {
     }
     if (opt.quick) {
       if (!app.count("--limit-size")) opt.limit_size = 256;
+      if (!app.count("--band-size")) opt.band_size = 256;
+      if (!app.count("--band-rows")) opt.band_rows = 16;
       if (!app.count("--probe-level")) opt.probe_level = 4;
       if (!app.count("--probe-size")) opt.probe_size = 256;
     }
     opt.run_ladder = !no_ladder;
     opt.run_limit = !no_limit;
+    opt.run_band = !no_band;
+    if (opt.band_size < 16 || opt.band_rows < 1) throw std::invalid_argument("--band-size must be >= 16 and --band-rows >= 1");
     opt.run_naive = !no_naive;
     opt.run_probe = !no_probe;
     opt.plot = !no_plot;

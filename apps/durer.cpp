@@ -278,13 +278,21 @@ std::string scene_hash(const std::string& path) {
 }
 
 int run_render(const std::string& scene_path, const std::vector<std::string>& outputs_in,
-               const SettingOverrides& overrides, bool half_float) {
+               const SettingOverrides& overrides, bool half_float, const std::string& variance_path) {
   Scene scene = load_or_default(scene_path);
   overrides.apply(scene.settings);
   overrides.apply_camera(scene.camera);
   std::vector<std::string> outputs = outputs_in;
   if (outputs.empty()) outputs = {"durer.exr", "durer.png"};
-  for (const std::string& out : outputs) {
+  if (!variance_path.empty()) {
+    if (fs::path(variance_path).extension() != ".exr")
+      throw std::invalid_argument("--variance-image " + variance_path + ": must be an .exr file (linear data)");
+    if (const std::string e = sample_variance_error(scene.settings); !e.empty())
+      throw std::invalid_argument("--variance-image: " + e);
+  }
+  std::vector<std::string> written = outputs;
+  if (!variance_path.empty()) written.push_back(variance_path);
+  for (const std::string& out : written) {
     const fs::path folder = fs::path(out).has_parent_path() ? fs::path(out).parent_path() : fs::path(".");
     if (!fs::is_directory(folder)) throw std::runtime_error(out + ": folder " + folder.string() + " does not exist");
   }
@@ -298,11 +306,12 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
   const Integrator& integrator = *integrator_ptr;
   const std::string label = scene_path.empty() ? "default scene" : fs::path(scene_path).filename().string();
   RenderStats stats;
-  Film film;
+  Film film, variance;
   {
     ProgressBar bar(label);
     film = render_image(scene, *intersector, integrator, scene.settings, stats,
-                        [&bar](double f, uint64_t rays, double t) { bar.update(f, rays, t); });
+                        [&bar](double f, uint64_t rays, double t) { bar.update(f, rays, t); },
+                        variance_path.empty() ? nullptr : &variance);
   }
   const RenderSettings& s = scene.settings;
   ImageMetadata meta;
@@ -336,6 +345,14 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
     meta.strings["durer:crop"] = fmt::format("{},{},{},{} of {}x{}", s.crop.x, s.crop.y, s.crop.width, s.crop.height, s.width, s.height);
   meta.strings["durer:spectral"] = renders_spectrally(scene, s) ? "on" : "off";
   for (const std::string& out : outputs) write_image(out, film, meta, {half_float, "", ""});
+  NoiseSpread spread;
+  if (!variance_path.empty()) {
+    spread = noise_spread(variance);
+    ImageMetadata vmeta = meta;
+    vmeta.strings["durer:content"] = "variance of one sample, per pixel and channel (unbiased)";
+    vmeta.strings["durer:neyman_sample_ratio"] = fmt::format("{:.4f}", spread.neyman_sample_ratio);
+    write_image(variance_path, variance, vmeta, {false, "", ""});
+  }
 
   const RayCounters& r = stats.rays;
   fmt::print(stderr,
@@ -349,6 +366,12 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
              r.shadow_saved > 0 ? fmt::format(" | {} shadow rays saved by adaptive penumbra sampling", r.shadow_saved)
                                 : std::string(),
              r.nonfinite_samples, fmt::join(outputs, ", "));
+  if (!variance_path.empty())
+    fmt::print(stderr,
+               "durer: wrote {}: per-pixel variance of one sample, mean {:.4g}; samples drawn in proportion to each "
+               "pixel's standard deviation (Neyman) would reach uniform sampling's MSE with {:.3f} of its samples "
+               "at best\n",
+               variance_path, spread.mean_variance, spread.neyman_sample_ratio);
   return 0;
 }
 
@@ -431,6 +454,12 @@ int main(int argc, char** argv) {
                      "Default: durer.exr and durer.png")
       ->allow_extra_args(false);
   render->add_flag("--half", half_float, "Write EXR as half float instead of float");
+  std::string variance_path;
+  render->add_option("--variance-image", variance_path,
+                     "Also write FILE.exr: each pixel's variance of one sample, per channel (unbiased; Mitsuba 3's "
+                     "moment image), the variance image of durer diff --noise-aware --test-spp SPP. The summary "
+                     "says what share of the samples an allocation by each pixel's noise (Neyman) would need for "
+                     "the same MSE. Needs the box filter and uniform or adaptive-variance sampling");
   render_overrides.add_to(*render);
 
   std::string trace_scene;
@@ -504,9 +533,12 @@ int main(int argc, char** argv) {
 
   spdlog::set_pattern("durer: %l: %v");
   try {
+    if (*render && scene_paths.size() > 1 && !variance_path.empty())
+      throw std::invalid_argument("--variance-image takes one scene");
     if (*render && scene_paths.size() > 1)
       return render_scenes(scene_paths, outputs, batch_hooks(render_overrides, half_float));
-    if (*render) return run_render(scene_paths.empty() ? "" : scene_paths[0], outputs, render_overrides, half_float);
+    if (*render)
+      return run_render(scene_paths.empty() ? "" : scene_paths[0], outputs, render_overrides, half_float, variance_path);
     if (*batch) return run_batch(batch_arguments, batch_hooks(batch_overrides, batch_half_float));
     if (*trace) return run_trace(trace_scene, pixel[0], pixel[1], trace_sample, trace_overrides);
     if (*spd) return run_spd(spd_name, spd_size, spd_output);

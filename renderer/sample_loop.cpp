@@ -5,6 +5,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 #include <unordered_map>
 
@@ -86,9 +87,14 @@ struct TileBuffer {
   static constexpr double kLimit = 4.0e9;         // |contribution| kept below 2^63 / 2^30 / 2
   int x0 = 0, y0 = 0, w = 0, h = 0;  // covered region including the margin
   std::vector<int64_t> sum;          // 4 per pixel: r, g, b, weight
-  void init(int ax0, int ay0, int ax1, int ay1) {
+  // With a sample-variance image: 3 per pixel, the sums of the squared sample values (box
+  // filter, unit weights; a pixel's samples arrive in a fixed order, so doubles are exact
+  // enough and deterministic).
+  std::vector<double> squares;
+  void init(int ax0, int ay0, int ax1, int ay1, bool with_squares = false) {
     x0 = ax0, y0 = ay0, w = std::max(0, ax1 - ax0), h = std::max(0, ay1 - ay0);
     sum.assign(size_t(w) * h * 4, 0);
+    if (with_squares) squares.assign(size_t(w) * h * 3, 0.0);
   }
   // Rounded half away from zero, as llround, but inline: this runs four times per sample.
   static int64_t fixed(double v) {
@@ -103,6 +109,12 @@ struct TileBuffer {
     p[1] += fixed(double(value.y) * wgt);
     p[2] += fixed(double(value.z) * wgt);
     p[3] += fixed(wgt);
+    if (!squares.empty()) {
+      double* q = &squares[(size_t(ly) * w + lx) * 3];
+      q[0] += double(value.x) * value.x;
+      q[1] += double(value.y) * value.y;
+      q[2] += double(value.z) * value.z;
+    }
   }
   // A sample of pixel (px, py) at film position (fx, fy) with weight `wgt`.
   void splat(const FilterKernel& filter, int px, int py, float fx, float fy, const Rgb& value, float wgt) {
@@ -129,6 +141,20 @@ Rgb resolve(const int64_t* p) {
   if (p[3] <= 0) return Rgb(0.0f);
   const double w = double(p[3]);
   return Rgb(float(double(p[0]) / w), float(double(p[1]) / w), float(double(p[2]) / w));
+}
+
+// The unbiased variance of one sample, per channel, from the pixel's sums and squares (unit
+// weights, so the weight sum is the sample count n): sum (x - mean)^2 / (n - 1). 0 below two
+// samples.
+Rgb resolve_sample_variance(const int64_t* p, const double* q) {
+  const double n = double(p[3]) / TileBuffer::kScale;
+  if (n < 1.5) return Rgb(0.0f);
+  float v[3];
+  for (int c = 0; c < 3; ++c) {
+    const double mean = double(p[c]) / TileBuffer::kScale / n;
+    v[c] = float(std::max(0.0, (q[c] - n * mean * mean) / (n - 1)));
+  }
+  return Rgb(v[0], v[1], v[2]);
 }
 
 struct SampleCounts {
@@ -293,7 +319,7 @@ class ContrastLattice {
 }  // namespace
 
 Film render_image(const Scene& scene, const Intersector& intersector, const Integrator& integrator, const RenderSettings& settings, RenderStats& stats,
-                  const ProgressCallback& progress) {
+                  const ProgressCallback& progress, Film* sample_variance) {
   const int width = settings.width, height = settings.height, spp = settings.samples_per_pixel;
   const int tile = settings.tile_size > 0 ? settings.tile_size : 16;
   const FilterKernel filter{settings.filter};
@@ -308,6 +334,10 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
   const int sx1 = std::min(width, fx1 + margin), sy1 = std::min(height, fy1 + margin);
   const int tiles_x = (sx1 - sx0 + tile - 1) / tile, tiles_y = (sy1 - sy0 + tile - 1) / tile;
   Film film(fx1 - fx0, fy1 - fy0);
+  if (sample_variance) {
+    if (const std::string e = sample_variance_error(settings); !e.empty()) throw std::invalid_argument(e);
+    *sample_variance = Film(fx1 - fx0, fy1 - fy0);
+  }
   const Camera camera(scene.camera, width, height);
   const bool moving = scene.has_motion();
   std::vector<TileBuffer> buffers(size_t(tiles_x) * tiles_y);
@@ -330,7 +360,7 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
         TileBuffer& buffer = buffers[size_t(tile_index)];
         // The tile's share of the film: its pixels and its filter margin, inside the film.
         buffer.init(std::max(fx0, x0 - margin), std::max(fy0, y0 - margin), std::min(fx1, x1 + margin),
-                    std::min(fy1, y1 + margin));
+                    std::min(fy1, y1 + margin), sample_variance != nullptr);
         SampleCounts counts;
         const CameraSampleTracer tracer(camera, integrator, settings, moving, counts);
         if (settings.pixel_sampling == PixelSampling::Uniform) {
@@ -429,7 +459,15 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
           for (int ly = 0; ly < buffer.h; ++ly)
             for (int lx = 0; lx < buffer.w; ++lx)
               film.at(buffer.x0 + lx - fx0, buffer.y0 + ly - fy0) = resolve(&buffer.sum[(size_t(ly) * buffer.w + lx) * 4]);
+          if (sample_variance)
+            for (int ly = 0; ly < buffer.h; ++ly)
+              for (int lx = 0; lx < buffer.w; ++lx) {
+                const size_t i = size_t(ly) * buffer.w + lx;
+                sample_variance->at(buffer.x0 + lx - fx0, buffer.y0 + ly - fy0) =
+                    resolve_sample_variance(&buffer.sum[i * 4], &buffer.squares[i * 3]);
+              }
           std::vector<int64_t>().swap(buffer.sum);
+          std::vector<double>().swap(buffer.squares);
         }
         RayCounters& tile_counters = counts.rays;
         samples_done += counts.camera_samples;
@@ -459,6 +497,29 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
   stats.pixels_sampled = uint64_t(sx1 - sx0) * (sy1 - sy0);
   stats.rays = totals;
   return film;
+}
+
+std::string sample_variance_error(const RenderSettings& s) {
+  if (s.filter != ReconstructionFilter::Box) return "a sample-variance image needs the box filter";
+  if (s.pixel_sampling == PixelSampling::AdaptiveContrast)
+    return "a sample-variance image needs uniform or adaptive-variance sampling (adaptive-contrast weights its samples "
+           "by area)";
+  return "";
+}
+
+NoiseSpread noise_spread(const Film& v) {
+  NoiseSpread n;
+  const size_t count = v.pixels().size();
+  if (count == 0) return n;
+  for (const Rgb& p : v.pixels()) {
+    const double s2 = (double(p.x) + double(p.y) + double(p.z)) / 3.0;
+    n.mean_variance += s2;
+    n.mean_deviation += std::sqrt(s2);
+  }
+  n.mean_variance /= double(count);
+  n.mean_deviation /= double(count);
+  n.neyman_sample_ratio = n.mean_variance > 0 ? n.mean_deviation * n.mean_deviation / n.mean_variance : 1.0;
+  return n;
 }
 
 }  // namespace durer

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <string>
 
 #include "renderer/camera.h"
 #include "renderer/film.h"
@@ -58,7 +59,27 @@ inline CameraSample uniform_camera_sample(const RenderSettings& settings, int x,
 using ProgressCallback = std::function<void(double fraction_done, uint64_t rays_so_far, double elapsed_seconds)>;
 
 
+// With `sample_variance`, also the per-pixel, per-channel variance of ONE sample (unbiased, as
+// Mitsuba 3's moment images): what `durer diff --noise-aware --test-spp N` reads, and what
+// an allocation of samples by noise would go by. Needs a box filter and unit-weight samples
+// (uniform or adaptive-variance sampling): sample_variance_error says why not.
 Film render_image(const Scene& scene, const Intersector& intersector, const Integrator& integrator, const RenderSettings& settings, RenderStats& stats,
-                  const ProgressCallback& progress = {});
+                  const ProgressCallback& progress = {}, Film* sample_variance = nullptr);
+
+// "" when a sample-variance image can be made with these settings, else why not.
+std::string sample_variance_error(const RenderSettings& settings);
+
+// How unevenly the noise of an image is spread, from its sample-variance image: per pixel,
+// the variance of one sample averaged over the channels (s_p^2). Drawing each pixel's samples
+// in proportion to s_p (Neyman allocation) reaches uniform sampling's mean squared error with
+// (mean s_p)^2 / mean(s_p^2) of its samples, at best: the bound on what any adaptive
+// per-pixel allocation can save, before the cost of finding s_p and of the samples' own
+// costs (Neyman 1934; the allocation pbrt and Mitsuba's adaptive samplers approximate).
+struct NoiseSpread {
+  double mean_variance = 0;      // mean over pixels of s_p^2
+  double mean_deviation = 0;     // mean over pixels of s_p
+  double neyman_sample_ratio = 1;  // (mean s_p)^2 / mean(s_p^2), in (0, 1]
+};
+NoiseSpread noise_spread(const Film& sample_variance);
 
 }  // namespace durer

@@ -180,6 +180,46 @@ TEST_F(Cli, render_with_a_crop_window_writes_an_image_of_the_windows_size) {
   EXPECT_EQ(std::string(header.data() + 16, 8), std::string("\0\0\0\x0c\0\0\0\x07", 8));
 }
 
+// The variance image serves durer diff's noise-aware test, as Mitsuba 3's reference variance
+// images do: the reference is rendered with one, a render of the same scene passes against
+// it, and a render whose light is 10% brighter fails. (The test's own 16 samples would make a
+// poor variance estimate: a pixel of a penumbra whose 16 shadow rays all miss the light shows
+// none.)
+TEST_F(Cli, variance_image_drives_the_noise_aware_diff) {
+  const std::string area =
+      "v\nfrom 0 -5 2\nat 0 0 0\nup 0 0 1\nangle 40\nhither 0\nresolution 24 24\nb 0 0 0\n"
+      "f 0.8 0.8 0.8 0.9 0 0 0 0\np 4 -3 -3 0 3 -3 0 3 3 0 -3 3 0\ns 0 0 0.6 0.5\n";
+  write_scene("area.nff", area);
+  const std::string light = "\"lights\": [{\"type\": \"quad\", \"corner\": [-1, -1, 3], \"edge_u\": [0, 2, 0], "
+                            "\"edge_v\": [2, 0, 0], \"samples\": 1, \"radiance\": ";
+  const fs::path json = write_scene("area.json", "{\"include_nff\": \"area.nff\", " + light + "[3, 3, 3]}]}");
+  const fs::path bright = write_scene("bright.json", "{\"include_nff\": \"area.nff\", " + light + "[3.3, 3.3, 3.3]}]}");
+  const fs::path ref = images_ / "ref.exr", var = images_ / "var.exr", test = images_ / "test.exr",
+                 hot = images_ / "hot.exr";
+  const auto reference = run_durer("render " + quoted(json) + " --spp 1024 --seed 7 -o " + quoted(ref) +
+                                   " --variance-image " + quoted(var));
+  ASSERT_EQ(reference.exit_code, 0) << reference.output;
+  EXPECT_NE(reference.output.find("(Neyman) would reach uniform sampling's MSE with"), std::string::npos)
+      << reference.output;
+  ASSERT_EQ(run_durer("render " + quoted(json) + " --spp 16 --seed 1 -o " + quoted(test)).exit_code, 0);
+  ASSERT_EQ(run_durer("render " + quoted(bright) + " --spp 16 --seed 1 -o " + quoted(hot)).exit_code, 0);
+  const std::string noise_aware = " --noise-aware --variance " + quoted(var) + " --test-spp 16 --reference-spp 1024";
+  const auto same = run_durer("diff " + quoted(ref) + " " + quoted(test) + noise_aware);
+  EXPECT_EQ(same.exit_code, 0) << same.output;
+  const auto biased = run_durer("diff " + quoted(ref) + " " + quoted(hot) + noise_aware);
+  EXPECT_EQ(biased.exit_code, 1) << biased.output;
+  // Not with weights that make a per-sample variance meaningless, and not into a PNG; and
+  // then no image at all.
+  const auto contrast = run_durer("render " + quoted(json) + " --pixel-sampling adaptive-contrast -o " +
+                                  quoted(images_ / "c.exr") + " --variance-image " + quoted(images_ / "cv.exr"));
+  EXPECT_EQ(contrast.exit_code, 1);
+  EXPECT_NE(contrast.output.find("adaptive-contrast"), std::string::npos) << contrast.output;
+  EXPECT_FALSE(fs::exists(images_ / "c.exr"));
+  EXPECT_NE(run_durer("render " + quoted(json) + " -o " + quoted(images_ / "p.exr") + " --variance-image " +
+                      quoted(images_ / "v.png")).exit_code, 0);
+  EXPECT_FALSE(fs::exists(images_ / "p.exr"));
+}
+
 const char* const kRenderOptions[] = {"--width", "--height", "--spp", "--threads", "--max-depth", "--seed", "-o"};
 
 TEST_F(Cli, help_exits_zero_and_names_every_render_option) {

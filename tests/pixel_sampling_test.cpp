@@ -275,5 +275,59 @@ TEST(PixelSampling, crop_window_must_fit_the_image) {
   EXPECT_NE(crop_window_error(s), "");
 }
 
+// The sample-variance image: each pixel's unbiased variance of one sample. Pixels the
+// emissive half-plane covers wholly (or not at all) have none; a pixel the edge crosses with
+// coverage c, sampled at random positions, holds a Bernoulli variance c (1 - c).
+TEST(PixelSampling, sample_variance_image_is_the_bernoulli_variance_at_the_edge) {
+  Scene scene = edge_scene();
+  scene.settings.samples_per_pixel = 64;
+  scene.settings.pixel_pattern = SamplePattern::Random;
+  TracingThreads tracing(2);
+  const auto intersector = make_embree_intersector(scene);
+  WhittedIntegrator integrator(scene, *intersector, WhittedOptions::from(scene.settings));
+  RenderStats stats;
+  Film variance;
+  const Film film = render_image(scene, *intersector, integrator, scene.settings, stats, {}, &variance);
+  ASSERT_EQ(variance.width(), 32);
+  EXPECT_EQ(variance.at(31, 5).x, 0.0f);
+  EXPECT_EQ(variance.at(0, 5).x, 0.0f);
+  const int edge_x = 16;
+  const double c = exact_coverage(scene, edge_x, 5);
+  ASSERT_GT(c, 0.1);
+  ASSERT_LT(c, 0.9);
+  // The mean of the column's 32 estimates, against c (1 - c) within 3 standard errors:
+  // Var[s^2] = (mu4 - sigma^4 (n - 3) / (n - 1)) / n, with a Bernoulli's mu4 = c(1-c)(1-3c+3c^2).
+  const double n = 64, sigma2 = c * (1 - c), mu4 = sigma2 * (1 - 3 * c + 3 * c * c);
+  const double se = std::sqrt((mu4 - sigma2 * sigma2 * (n - 3) / (n - 1)) / n / 32);
+  double mean = 0;
+  for (int y = 0; y < 32; ++y) mean += variance.at(edge_x, y).x / 32.0;
+  EXPECT_NEAR(mean, sigma2, 3 * se) << "coverage " << c;
+  // The image is the same with or without the variance image.
+  RenderStats plain_stats;
+  EXPECT_TRUE(bitwise_equal(film, render_image(scene, *intersector, integrator, scene.settings, plain_stats)));
+}
+
+TEST(PixelSampling, noise_spread_is_the_neyman_bound) {
+  Film v(4, 2);
+  for (int x = 0; x < 4; ++x) v.at(x, 0) = v.at(x, 1) = Rgb(0.3f);
+  EXPECT_NEAR(noise_spread(v).neyman_sample_ratio, 1.0, 1e-6);  // even noise: nothing to gain
+  for (int x = 0; x < 4; ++x) v.at(x, 1) = Rgb(0.0f);
+  // Half the pixels noiseless: (s/2)^2 / (s^2/2) = 1/2.
+  EXPECT_NEAR(noise_spread(v).neyman_sample_ratio, 0.5, 1e-6);
+  EXPECT_NEAR(noise_spread(v).mean_variance, 0.15, 1e-6);
+}
+
+TEST(PixelSampling, sample_variance_needs_unit_weight_samples) {
+  RenderSettings s;
+  EXPECT_EQ(sample_variance_error(s), "");
+  s.pixel_sampling = PixelSampling::AdaptiveVariance;
+  EXPECT_EQ(sample_variance_error(s), "");
+  s.filter = ReconstructionFilter::Gaussian;
+  EXPECT_NE(sample_variance_error(s), "");
+  s.filter = ReconstructionFilter::Box;
+  s.pixel_sampling = PixelSampling::AdaptiveContrast;
+  EXPECT_NE(sample_variance_error(s), "");
+}
+
 }  // namespace
 }  // namespace durer
