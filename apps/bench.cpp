@@ -143,6 +143,9 @@ struct Measurement {
   int builds = 0;
   double build_s = 0;      // wall-clock, median over `builds`
   double build_cpu_s = 0;  // CPU time of all the build's threads, median over `builds`
+  // The textbook Embree build of the same meshes (bare_embree_triangle_build), each run right
+  // after one of durer's, medians; 0 where the scene is not triangles alone.
+  double bare_build_s = 0, bare_build_cpu_s = 0;
   int64_t embree_bytes = 0, embree_peak_bytes = 0;
   uint64_t rays = 0;   // rays one render traces
   int renders = 0;
@@ -178,8 +181,11 @@ void time_renders(const Scene& scene, const Intersector& intersector, const Rend
 std::unique_ptr<Intersector> measure_embree(const Scene& scene, const RenderSettings& settings,
                                             const BenchOptions& opt, Measurement& m, RenderTimes& times) {
   m.present = true;
-  std::vector<double> builds, build_cpu;
+  std::vector<double> builds, build_cpu, bare, bare_cpu;
   std::unique_ptr<Intersector> intersector;
+  // Embree's own triangles on a mesh-only scene: a bare build can be paired with each of ours.
+  const bool pair_bare = !opt.embree_options().watertight_triangles && scene.spheres.empty() &&
+                         scene.cones.empty() && scene.instances.empty() && !scene.has_motion();
   for (int i = 0; i < 3; ++i) {
     intersector.reset();
     EmbreeBuildStats stats;
@@ -190,11 +196,18 @@ std::unique_ptr<Intersector> measure_embree(const Scene& scene, const RenderSett
     build_cpu.push_back(stats.cpu_seconds);
     m.embree_bytes = stats.bytes;
     m.embree_peak_bytes = stats.peak_bytes;
+    if (pair_bare) {
+      const BareBuild b = bare_embree_triangle_build(scene, opt.embree_options());
+      bare.push_back(b.seconds);
+      bare_cpu.push_back(b.cpu_seconds);
+    }
     if (stats.build_seconds > 0.5) break;
   }
   m.builds = int(builds.size());
   m.build_s = median(builds);
   m.build_cpu_s = median(build_cpu);
+  m.bare_build_s = median(bare);
+  m.bare_build_cpu_s = median(bare_cpu);
   m.present = true;
   m.rays = render_once(scene, *intersector, settings).stats.rays.total();  // warm-up
   time_renders(scene, *intersector, settings, times, 3, 0.5);
@@ -425,6 +438,10 @@ json measurement_json(const Measurement& m, const Rung& r, bool embree) {
     j["build_s"] = m.build_s;
     j["build_cpu_s"] = m.build_cpu_s;
     j["builds"] = m.builds;
+    if (m.bare_build_s > 0) {
+      j["bare_embree_build_s"] = m.bare_build_s;
+      j["bare_embree_build_cpu_s"] = m.bare_build_cpu_s;
+    }
     j["embree_bytes"] = m.embree_bytes;
     j["embree_peak_bytes"] = m.embree_peak_bytes;
     j["bytes_per_prim_embree"] = double(m.embree_bytes) / double(r.primitives);
@@ -688,6 +705,12 @@ json targets_and_figures(const std::vector<Rung>& rungs, const json& report) {
     target(fmt::format("build s per million triangles, {} of {} triangles ({})", series, fmt_count(n), r->bvh),
            per_million, cpu_per_million, "~0.2 wall on 2 idle threads, i.e. <= 0.45 CPU-s",
            cpu_per_million <= 0.45);
+    // "In Embree's range": durer's build against the textbook Embree build of the same mesh,
+    // run alternately in the same minutes, so that the machine's load weighs on both alike.
+    if (r->embree.bare_build_s > 0)
+      target(fmt::format("build time / bare Embree build of the same mesh, {} of {} triangles", series, fmt_count(n)),
+             r->embree.build_s / r->embree.bare_build_s, r->embree.build_cpu_s / r->embree.bare_build_cpu_s,
+             "<= 1.10 by CPU time", r->embree.build_cpu_s / r->embree.bare_build_cpu_s <= 1.10);
     const double all = double(r->embree.embree_bytes + r->scene_bytes) / double(n);
     target(fmt::format("bytes per triangle all told, {} of {} triangles", series, fmt_count(n)), all, all, "< 100",
            all < 100);

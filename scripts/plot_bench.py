@@ -1,6 +1,8 @@
 #!/usr/bin/python3
 """Draws durer-bench's chart: time per ray against primitive count, log-log, one panel per
-ladder series and one line per backend; naive's extrapolated points dashed and hollow.
+ladder series and one line per backend; naive's extrapolated points dashed and hollow. The
+targets' rungs measured again on a band of a large image (bench.json's "bands") are drawn as
+stars, with their ratio written beside them.
 
     /usr/bin/python3 scripts/plot_bench.py bench-results/bench.json bench-results/chart.png
 
@@ -48,6 +50,19 @@ def plot(report, png_path):
                 ax.plot(*zip(*tail), color=colour, linestyle="--", linewidth=1.2)
                 ax.plot(*zip(*guessed), color=colour, marker=marker, linestyle="none", markerfacecolor="white",
                         label=label + ", extrapolated")
+        bands = [b for b in report.get("bands", []) if b["series"] == name]
+        for i, b in enumerate(bands):
+            for backend, key in (("embree", "embree_ns_per_ray"), ("naive", "naive_ns_per_ray")):
+                colour = BACKEND_STYLE[backend][0]
+                label = None
+                if i == 0:
+                    label = "{}, band of {} rows of {}²".format(BACKEND_STYLE[backend][2].split(" (")[0],
+                                                                 b["band"]["height"], b["image"])
+                ax.plot([b["triangles"]], [b[key]], color=colour, marker="*", markersize=11, linestyle="none",
+                        markeredgecolor="black", markeredgewidth=0.5, label=label)
+            ax.annotate("{:,.0f}× (CPU {:,.0f}×)".format(b["ratio"], b["ratio_cpu"]),
+                        (b["triangles"], (b["embree_ns_per_ray"] * b["naive_ns_per_ray"]) ** 0.5),
+                        textcoords="offset points", xytext=(6, 0), fontsize=7)
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_title(SERIES_TITLES[name], fontsize=10)

@@ -78,6 +78,45 @@ struct PassTimes {
 
 }  // namespace
 
+BareBuild bare_embree_triangle_build(const Scene& scene, const EmbreeOptions& options) {
+  if (!scene.spheres.empty() || !scene.cones.empty() || !scene.instances.empty())
+    throw std::invalid_argument("bare_embree_triangle_build: the scene must hold triangle meshes only");
+  size_t triangles = 0;
+  for (const TriangleMesh& m : scene.meshes) triangles += m.indices.size() / 3;
+  const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = process_cpu_seconds();
+  RTCDevice device = rtcNewDevice(nullptr);
+  if (!device) throw std::runtime_error("Embree: cannot create a device");
+  RTCScene handle = rtcNewScene(device);
+  int flags = RTC_SCENE_FLAG_NONE;
+  if (options.robust) flags |= RTC_SCENE_FLAG_ROBUST;
+  if (choose_compact(options.compact, triangles)) flags |= RTC_SCENE_FLAG_COMPACT;
+  rtcSetSceneFlags(handle, RTCSceneFlags(flags));
+  switch (choose_build_quality(options.build_quality, triangles)) {
+    case EmbreeOptions::BuildQuality::Low: rtcSetSceneBuildQuality(handle, RTC_BUILD_QUALITY_LOW); break;
+    case EmbreeOptions::BuildQuality::High: rtcSetSceneBuildQuality(handle, RTC_BUILD_QUALITY_HIGH); break;
+    default: rtcSetSceneBuildQuality(handle, RTC_BUILD_QUALITY_MEDIUM); break;
+  }
+  for (const TriangleMesh& m : scene.meshes) {
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    // Embree reads 16 bytes at the last vertex: Scene::finalize reserves a spare one.
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, m.positions.data(), 0, sizeof(Vec3),
+                               m.positions.size());
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, m.indices.data(), 0,
+                               3 * sizeof(uint32_t), m.indices.size() / 3);
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(handle, g);
+    rtcReleaseGeometry(g);
+  }
+  rtcCommitScene(handle);
+  BareBuild b;
+  b.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  b.cpu_seconds = process_cpu_seconds() - cpu_start;
+  rtcReleaseScene(handle);
+  rtcReleaseDevice(device);
+  return b;
+}
+
 BareEmbreeReplay replay_with_bare_embree(const Scene& scene, const RecordedRays& rays, const EmbreeOptions& options,
                                          int repeats) {
   RTCDevice device = rtcNewDevice(nullptr);

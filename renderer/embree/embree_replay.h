@@ -44,6 +44,17 @@ struct BareEmbreeReplay {
 BareEmbreeReplay replay_with_bare_embree(const Scene& scene, const RecordedRays& rays, const EmbreeOptions& options,
                                          int repeats);
 
+// The textbook Embree build of the scene's triangle meshes, for the bench to pair with
+// durer's own: a fresh device, one RTC_GEOMETRY_TYPE_TRIANGLE per mesh on shared vertex and
+// index buffers, and the scene flags and build quality that `options` choose (robust,
+// compact, quality) as make_embree_intersector() would, then rtcCommitScene. Wall-clock and
+// CPU seconds from the device's creation to the commit's return, as EmbreeBuildStats counts.
+// Meshes only (spheres, cones and instances are durer's own geometry).
+struct BareBuild {
+  double seconds = 0, cpu_seconds = 0;
+};
+BareBuild bare_embree_triangle_build(const Scene& scene, const EmbreeOptions& options);
+
 // "3.13.5": the Embree that durer is built against.
 std::string embree_version();
 
