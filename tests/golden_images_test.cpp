@@ -18,6 +18,7 @@
 #include "renderer/intersector.h"
 #include "renderer/sample_loop.h"
 #include "renderer/threading.h"
+#include "shading/spectral_whitted_integrator.h"
 #include "shading/whitted_integrator.h"
 #include "tests/test_support.h"
 
@@ -32,6 +33,12 @@ struct GoldenScene {
   uint64_t seed;
   float fail, fail_percent;
   bool compare_naive;
+  // > 0: a noise-aware scene (area lights, glossy, spectral). Its reference is rendered at this
+  // many samples per pixel with seed `seed`, beside its sample-variance image (NAME_variance.exr);
+  // the test renders `spp` samples with another seed and must pass durer diff's noise-aware test
+  // (false-alarm rate 1%): a statistical test of equal means that float rounding on another
+  // CPU cannot fail, and a bias can.
+  int reference_spp;
 };
 
 const fs::path kGoldenDir = fs::path(DURER_SOURCE_DIR) / "tests" / "golden";
@@ -47,7 +54,8 @@ std::vector<GoldenScene> read_golden_scenes() {
   for (const auto& s : j.at("scenes")) {
     auto get = [&](const char* key) { return s.contains(key) ? s.at(key) : d.at(key); };
     scenes.push_back({s.at("name"), s.at("scene"), get("reason"), get("width"), get("height"), get("spp"),
-                      get("seed"), get("fail"), get("failpercent"), s.value("naive", false)});
+                      get("seed"), get("fail"), get("failpercent"), s.value("naive", false),
+                      s.value("reference_spp", 0)});
   }
   return scenes;
 }
@@ -70,19 +78,25 @@ Scene load_golden_scene(const GoldenScene& g, const std::string& path) {
   scene.settings.height = g.height;
   scene.settings.samples_per_pixel = g.spp;
   scene.settings.seed = g.seed;
+  if (g.reference_spp > 0) {
+    // A sample-variance image needs samples of equal weight (sample_variance_error).
+    scene.settings.pixel_sampling = PixelSampling::Uniform;
+    scene.settings.filter = ReconstructionFilter::Box;
+  }
   return scene;
 }
 
-Film render(const Scene& scene, bool naive) {
+Film render(const Scene& scene, bool naive, Film* sample_variance = nullptr) {
   TracingThreads threads(0);
   // The naive backend uses the same stable sphere test as Embree's callbacks, so the two
   // differ only in traversal and in the triangle test.
   NaiveOptions naive_options;
   naive_options.sphere_method = NaiveOptions::SphereMethod::Stable;
   const auto intersector = naive ? make_naive_intersector(scene, naive_options) : make_embree_intersector(scene);
-  WhittedIntegrator integrator(scene, *intersector, WhittedOptions::from(scene.settings));
+  // RGB, or spectral where the scene disperses, as durer render chooses.
+  const auto integrator = make_whitted_integrator(scene, *intersector, scene.settings);
   RenderStats stats;
-  return render_image(scene, *intersector, integrator, scene.settings, stats);
+  return render_image(scene, *intersector, *integrator, scene.settings, stats, {}, sample_variance);
 }
 
 // Failing scenes, for the index written when the suite ends.
@@ -111,26 +125,42 @@ TEST_P(Golden, render_matches_its_reference_image) {
   const GoldenScene& g = GetParam();
   const std::string path = scene_path(g);
   if (path.empty()) GTEST_SKIP() << g.scene << " is not here (../shared absent)";
-  const Scene scene = load_golden_scene(g, path);
-  const Film film = render(scene, false);
-
+  Scene scene = load_golden_scene(g, path);
+  const bool noise_aware = g.reference_spp > 0;
   ImageMetadata meta;
   meta.strings["durer:scene"] = g.scene;
   meta.strings["durer:golden_reason"] = g.reason;
   const fs::path reference = kGoldenDir / (g.name + ".exr");
+  const fs::path variance = kGoldenDir / (g.name + "_variance.exr");
   if (const char* update = std::getenv("DURER_UPDATE_GOLDEN"); update && std::string(update) == "1") {
-    write_image(reference.string(), film, meta, {true, "", ""});
+    if (noise_aware) {
+      scene.settings.samples_per_pixel = g.reference_spp;
+      Film v;
+      const Film film = render(scene, false, &v);
+      write_image(reference.string(), film, meta, {false, "", ""});
+      write_image(variance.string(), v, meta, {false, "", ""});
+    } else {
+      write_image(reference.string(), render(scene, false), meta, {true, "", ""});
+    }
     std::fprintf(stderr, "golden: updated %s\n", reference.c_str());
     return;
   }
   ASSERT_TRUE(fs::exists(reference)) << reference << " missing: run with DURER_UPDATE_GOLDEN=1 to create it";
-  fs::create_directories(kReportDir);
-  const fs::path rendered = kReportDir / (g.name + "_render.exr");
-  write_image(rendered.string(), film, meta, {true, "", ""});
-
   DiffOptions options;
   options.thresholds.fail = g.fail;
   options.thresholds.fail_percent = g.fail_percent;
+  if (noise_aware) {
+    ASSERT_TRUE(fs::exists(variance)) << variance << " missing: run with DURER_UPDATE_GOLDEN=1 to create it";
+    scene.settings.seed = g.seed + 1;  // independent of the reference's samples
+    options.noise_aware = true;
+    options.variance_path = variance.string();
+    options.test_spp = g.spp;
+    options.reference_spp = g.reference_spp;
+  }
+  const Film film = render(scene, false);
+  fs::create_directories(kReportDir);
+  const fs::path rendered = kReportDir / (g.name + "_render.exr");
+  write_image(rendered.string(), film, meta, {true, "", ""});
   const DiffResult result = compare_images(reference.string(), rendered.string(), options);
   if (result.verdict == DiffVerdict::Fail) {
     const fs::path html = kReportDir / (g.name + ".html");
