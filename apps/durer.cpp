@@ -135,9 +135,11 @@ struct SettingOverrides {
     app.add_option("--variance-criterion", variance_criterion,
                    "adaptive-variance: when a pixel stops: neyman (default: when sigma / n < --variance-threshold, "
                    "sigma the standard deviation of its samples' luminance, so that each pixel takes samples in "
-                   "proportion to its noise, which minimises the image's mean squared error) or relative (when "
-                   "the standard error < --variance-threshold times (mean + 0.01))")
-        ->check(CLI::IsMember(std::vector<std::string>{"neyman", "relative"}));
+                   "proportion to its noise, which minimises the image's mean squared error), neyman-cost (when "
+                   "sigma / (n sqrt(r)) < --variance-threshold, r the pixel's mean rays per sample: samples in "
+                   "proportion to sigma / sqrt(cost), the least MSE for the time when samples cost unequally) or "
+                   "relative (when the standard error < --variance-threshold times (mean + 0.01))")
+        ->check(CLI::IsMember(std::vector<std::string>{"neyman", "neyman-cost", "relative"}));
     app.add_option("--variance-threshold", variance_threshold,
                    "adaptive-variance: the criterion's threshold (default 0.005; about 0.001-0.01 for neyman, "
                    "0.01-0.2 for relative)");

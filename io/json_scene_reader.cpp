@@ -286,7 +286,7 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
     choice("light_sampling", parse_sample_pattern, rs.light_pattern, "regular, random, stratified");
     if (rs.light_pattern == SamplePattern::Sobol)
       r.fail("light_sampling", "sobol is a pixel pattern; lights take regular, random or stratified");
-    choice("variance_criterion", parse_variance_criterion, rs.variance_criterion, "neyman, relative");
+    choice("variance_criterion", parse_variance_criterion, rs.variance_criterion, "neyman, neyman-cost, relative");
     choice("contrast_metric", parse_contrast_metric, rs.contrast_metric, "max, sum");
     choice("filter", parse_reconstruction_filter, rs.filter, "box, gaussian");
     choice("spectral", parse_spectral_mode, rs.spectral, "auto, on, off");

@@ -28,13 +28,16 @@ bool parse_reconstruction_filter(const std::string& name, ReconstructionFilter& 
 
 bool parse_variance_criterion(const std::string& name, VarianceCriterion& out) {
   if (name == "neyman") out = VarianceCriterion::Neyman;
+  else if (name == "neyman-cost") out = VarianceCriterion::NeymanCost;
   else if (name == "relative") out = VarianceCriterion::Relative;
   else return false;
   return true;
 }
 
 const char* variance_criterion_name(VarianceCriterion c) {
-  return c == VarianceCriterion::Neyman ? "neyman" : "relative";
+  return c == VarianceCriterion::Neyman       ? "neyman"
+         : c == VarianceCriterion::NeymanCost ? "neyman-cost"
+                                              : "relative";
 }
 
 bool parse_contrast_metric(const std::string& name, ContrastMetric& out) {

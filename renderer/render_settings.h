@@ -24,6 +24,10 @@ enum class SpectralMode {
 // When adaptive-variance sampling stops taking samples in a pixel (sample_loop.cpp).
 enum class VarianceCriterion {
   Neyman,    // sigma / n < threshold: samples in proportion to the pixel's noise (least image MSE)
+  // sigma / (n sqrt(r)) < threshold, r the pixel's mean rays per sample: samples in proportion
+  // to sigma / sqrt(cost), the least MSE for the time when samples cost unequally (Neyman's
+  // allocation with unequal costs, Cochran, Sampling Techniques, 3rd ed. 1977, eq. 5.23).
+  NeymanCost,
   Relative,  // standard error < threshold * (mean + 0.01)
 };
 
@@ -104,7 +108,7 @@ namespace durer {
 bool parse_sample_pattern(const std::string& name, SamplePattern& out);     // regular|random|stratified|sobol
 bool parse_pixel_sampling(const std::string& name, PixelSampling& out);     // uniform|adaptive-contrast|adaptive-variance
 bool parse_reconstruction_filter(const std::string& name, ReconstructionFilter& out);  // box|gaussian
-bool parse_variance_criterion(const std::string& name, VarianceCriterion& out);  // neyman|relative
+bool parse_variance_criterion(const std::string& name, VarianceCriterion& out);  // neyman|neyman-cost|relative
 const char* variance_criterion_name(VarianceCriterion c);
 bool parse_contrast_metric(const std::string& name, ContrastMetric& out);  // max|sum
 const char* contrast_metric_name(ContrastMetric m);

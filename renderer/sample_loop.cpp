@@ -214,9 +214,13 @@ float contrast(ContrastMetric metric, const Rgb& a, const Rgb& b) {
 //    for a given number of samples minimises the image's summed squared error (its MSE).
 //  Relative: standard error sigma / sqrt(n) < threshold * (mean + 0.01), a relative error
 //    that spends samples in dark pixels.
-bool variance_converged(VarianceCriterion criterion, float threshold, double mean, double variance, int n) {
+// `rays_per_sample`: the pixel's rays so far over its samples, the cost NeymanCost weighs by.
+// Rays and not time, so that the image stays the same for any thread count and load.
+bool variance_converged(VarianceCriterion criterion, float threshold, double mean, double variance, int n,
+                        double rays_per_sample) {
   const double sigma = std::sqrt(variance);
   if (criterion == VarianceCriterion::Neyman) return sigma / n < threshold;
+  if (criterion == VarianceCriterion::NeymanCost) return sigma / (n * std::sqrt(std::max(1.0, rays_per_sample))) < threshold;
   return sigma / std::sqrt(double(n)) < threshold * (mean + 0.01);
 }
 
@@ -434,6 +438,7 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
               const uint64_t scramble = pixel_scramble(settings.seed, pixel);
               double sum = 0, sum2 = 0;
               int n = 0;
+              const uint64_t rays_before = counts.rays.total();
               while (n < cap) {
                 const int stop = std::min(cap, n + batch);
                 for (; n < stop; ++n) {
@@ -449,7 +454,10 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
                 }
                 const double mean = sum / n;
                 const double variance = std::max(0.0, sum2 / n - mean * mean) * n / std::max(1, n - 1);
-                if (variance_converged(settings.variance_criterion, settings.variance_threshold, mean, variance, n)) break;
+                const double rays_per_sample = double(counts.rays.total() - rays_before) / n;
+                if (variance_converged(settings.variance_criterion, settings.variance_threshold, mean, variance, n,
+                                       rays_per_sample))
+                  break;
               }
             }
         }

@@ -51,6 +51,11 @@ def pixel_strategies():
         ("pixels", "adaptive-variance (neyman)", [0.02, 0.01, 0.005, 0.002, 0.001],
          lambda b: ["--pixel-sampling", "adaptive-variance", "--variance-criterion", "neyman",
                     "--variance-threshold", str(b), "--variance-min-samples", "4", "--spp", "256"]),
+        # The same with each pixel's cost (mean rays per sample, r): n in proportion to
+        # sigma / sqrt(r). Thresholds about neyman's over the typical sqrt(r) of 3.
+        ("pixels", "adaptive-variance (neyman-cost)", [0.006, 0.003, 0.0015, 0.0006, 0.0003],
+         lambda b: ["--pixel-sampling", "adaptive-variance", "--variance-criterion", "neyman-cost",
+                    "--variance-threshold", str(b), "--variance-min-samples", "4", "--spp", "256"]),
     ]
 
 
@@ -138,6 +143,9 @@ def main():
     ap.add_argument("--csv", default="speed_accuracy.csv")
     ap.add_argument("--chart", default="assets/readme/speed_accuracy.png")
     ap.add_argument("--plot-only", action="store_true", help="redraw the chart from --csv")
+    ap.add_argument("--strategies", nargs="*", default=[],
+                    help="measure only the strategies whose names are given (e.g. stratified "
+                         "'adaptive-variance (neyman)'); default all of the family")
     args = ap.parse_args()
 
     if not args.plot_only:
@@ -186,6 +194,8 @@ def measure(args):
         strategies += pixel_strategies()
     if args.family in ("lights", "both"):
         strategies += light_strategies()
+    if args.strategies:
+        strategies = [s for s in strategies if s[1] in args.strategies]
     rows = []
     for family, name, ladder, flags_of in strategies:
         for budget in ladder:

@@ -184,6 +184,48 @@ TEST(PixelSampling, adaptive_variance_takes_more_samples_where_the_image_is_nois
   for (int x = 0; x < 32; ++x) EXPECT_NEAR(film.at(x, 16).x, exact_coverage(scene, x, 16), 0.1) << x;
 }
 
+bool bitwise_equal(const Film& a, const Film& b) {
+  return std::memcmp(a.pixels().data(), b.pixels().data(), a.pixels().size() * sizeof(Rgb)) == 0;
+}
+
+// Neyman's allocation with unequal costs draws n in proportion to sigma / sqrt(rays per
+// sample). Where every sample traces one ray (the emissive half-plane: no lights, no
+// reflections) it is plain Neyman, to the bit; in a lit scene the pixels whose samples spawn
+// shadow and reflected rays stop sooner, and the image stays within noise of the plain one.
+TEST(PixelSampling, neyman_cost_is_neyman_where_samples_cost_alike_and_spends_less_where_they_cost_more) {
+  Scene scene = edge_scene();
+  scene.settings.pixel_sampling = PixelSampling::AdaptiveVariance;
+  scene.settings.samples_per_pixel = 64;
+  scene.settings.variance_threshold = 0.01f;
+  scene.settings.variance_criterion = VarianceCriterion::Neyman;
+  RenderStats plain_stats, cost_stats;
+  const Film plain = render(scene, 2, &plain_stats);
+  scene.settings.variance_criterion = VarianceCriterion::NeymanCost;
+  const Film cost = render(scene, 2, &cost_stats);
+  EXPECT_TRUE(bitwise_equal(plain, cost));
+  EXPECT_EQ(plain_stats.camera_samples, cost_stats.camera_samples);
+
+  std::stringstream nff;
+  spd::write_spd_scene("balls", 2, nff);
+  Scene balls = read_nff(nff, "balls-2");
+  balls.settings.width = balls.settings.height = 48;
+  balls.settings.pixel_sampling = PixelSampling::AdaptiveVariance;
+  balls.settings.samples_per_pixel = 64;
+  balls.settings.variance_threshold = 0.002f;
+  balls.settings.variance_criterion = VarianceCriterion::Neyman;
+  const Film lit_plain = render(balls, 2, &plain_stats);
+  balls.settings.variance_criterion = VarianceCriterion::NeymanCost;
+  const Film lit_cost = render(balls, 2, &cost_stats);
+  EXPECT_LT(cost_stats.camera_samples, plain_stats.camera_samples);
+  EXPECT_GT(cost_stats.camera_samples, uint64_t(48 * 48 * 4));  // some pixels still go past the first batch
+  double squared = 0;
+  for (size_t i = 0; i < lit_plain.pixels().size(); ++i) {
+    const Rgb d = lit_plain.pixels()[i] - lit_cost.pixels()[i];
+    squared += (d.x * d.x + d.y * d.y + d.z * d.z) / 3.0;
+  }
+  EXPECT_LT(std::sqrt(squared / double(lit_plain.pixels().size())), 0.02);
+}
+
 TEST(PixelSampling, gaussian_filter_keeps_a_flat_image_flat_and_softens_the_edge) {
   Scene scene = edge_scene();
   scene.settings.samples_per_pixel = 16;
@@ -194,10 +236,6 @@ TEST(PixelSampling, gaussian_filter_keeps_a_flat_image_flat_and_softens_the_edge
   // The pixel next to the edge picks up some of its neighbour's light.
   const int edge_x = 16;
   EXPECT_GT(film.at(edge_x - 1, 5).x + 1e-3f, float(exact_coverage(scene, edge_x - 1, 5)));
-}
-
-bool bitwise_equal(const Film& a, const Film& b) {
-  return std::memcmp(a.pixels().data(), b.pixels().data(), a.pixels().size() * sizeof(Rgb)) == 0;
 }
 
 TEST(PixelSampling, every_strategy_is_bit_identical_with_one_two_and_eight_threads) {
