@@ -2,7 +2,7 @@
 """Speed–accuracy chart: error against a converged reference vs. render time, per strategy.
 
 For each sampling strategy and each budget on its ladder, renders the scene with `durer render`
-(median of --runs runs), compares the EXR with the reference by `durer diff` (RMSE and relative
+(median of --runs runs, taken in rounds over all the points), compares the EXR with the reference by `durer diff` (RMSE and relative
 MSE of linear radiance), and writes a CSV and a log–log chart of error against time.
 
   scripts/speed_accuracy.py --durer build-chart/bin/durer \
@@ -196,37 +196,48 @@ def measure(args):
         strategies += light_strategies()
     if args.strategies:
         strategies = [s for s in strategies if s[1] in args.strategies]
-    rows = []
+    # Every point once per round, round after round, so that the machine's load drifts over all
+    # strategies alike: the equal-error ratios compare times taken minutes apart otherwise (one
+    # session saw stratified's CPU time move by 24% between two such runs).
+    points = []
     for family, name, ladder, flags_of in strategies:
         for budget in ladder:
             n = budget if family == "lights" else PIXEL_LIGHT_SAMPLES
-            scene = scene_with_light_samples(args.scene, n, work)
-            out = os.path.join(work, "test.exr")
-            walls, cpus, render_cpus, summary = [], [], [], ""
-            for _ in range(args.runs):
-                wall, cpu, summary = render(args.durer, scene, flags_of(budget), out, args.threads, extra)
-                walls.append(wall)
-                cpus.append(cpu)
-                c = RENDER_CPU.search(summary)
-                render_cpus.append(float(c.group(1)) if c else float("nan"))
-            rmse, rel = diff(args.durer, args.reference, out)
-            m = SUMMARY.search(summary)
-            r = RAYS.search(summary)
-            s = SAVED.search(summary)
-            d = WALL.search(summary)
-            row = {
-                "family": family, "strategy": name, "budget": budget, "light_samples": n,
-                "wall_s_median": round(statistics.median(walls), 3),
-                "wall_s_runs": " ".join(f"{x:.3f}" for x in walls),
-                "render_s_durer": d.group(1) if d else "",
-                "cpu_s_median": round(statistics.median(cpus), 3),
-                "render_cpu_s_median": round(statistics.median(render_cpus), 3),
-                "samples_per_pixel": m.group(1) if m else "",
-                "shadow_rays": r.group(2) if r else "", "shadow_rays_saved": s.group(1) if s else "",
-                "rmse": rmse, "relative_mse": rel,
-            }
-            print(",".join(str(v) for v in row.values()), flush=True)
-            rows.append(row)
+            points.append({"family": family, "name": name, "budget": budget, "n": n, "flags": flags_of(budget),
+                           "scene": scene_with_light_samples(args.scene, n, work),
+                           "out": os.path.join(work, f"point{len(points)}.exr"),
+                           "walls": [], "cpus": [], "render_cpus": [], "summary": ""})
+    for round_index in range(args.runs):
+        print(f"round {round_index + 1} of {args.runs}: {len(points)} renders", file=sys.stderr, flush=True)
+        for p in points:
+            wall, cpu, summary = render(args.durer, p["scene"], p["flags"], p["out"], args.threads, extra)
+            p["walls"].append(wall)
+            p["cpus"].append(cpu)
+            c = RENDER_CPU.search(summary)
+            p["render_cpus"].append(float(c.group(1)) if c else float("nan"))
+            p["summary"] = summary
+    rows = []
+    for p in points:
+        # Same flags and seed: every round writes the same image.
+        rmse, rel = diff(args.durer, args.reference, p["out"])
+        summary = p["summary"]
+        m = SUMMARY.search(summary)
+        r = RAYS.search(summary)
+        s = SAVED.search(summary)
+        d = WALL.search(summary)
+        row = {
+            "family": p["family"], "strategy": p["name"], "budget": p["budget"], "light_samples": p["n"],
+            "wall_s_median": round(statistics.median(p["walls"]), 3),
+            "wall_s_runs": " ".join(f"{x:.3f}" for x in p["walls"]),
+            "render_s_durer": d.group(1) if d else "",
+            "cpu_s_median": round(statistics.median(p["cpus"]), 3),
+            "render_cpu_s_median": round(statistics.median(p["render_cpus"]), 3),
+            "samples_per_pixel": m.group(1) if m else "",
+            "shadow_rays": r.group(2) if r else "", "shadow_rays_saved": s.group(1) if s else "",
+            "rmse": rmse, "relative_mse": rel,
+        }
+        print(",".join(str(v) for v in row.values()), flush=True)
+        rows.append(row)
     shutil.rmtree(work, ignore_errors=True)
     return rows
 

@@ -46,6 +46,17 @@ Film render(const Scene& scene, int threads, RenderStats* out_stats = nullptr) {
   return film;
 }
 
+// The SPD sphereflake of level 2 (91 spheres) at a small size.
+Scene small_balls(int width, int height, int spp) {
+  std::stringstream nff;
+  spd::write_spd_scene("balls", 2, nff);
+  Scene scene = read_nff(nff, "balls-2");
+  scene.settings.width = width;
+  scene.settings.height = height;
+  scene.settings.samples_per_pixel = spp;
+  return scene;
+}
+
 // The exact coverage of the half-plane in pixel (x, y) of edge_scene().
 double exact_coverage(const Scene& scene, int x, int y) {
   const Camera camera(scene.camera, scene.settings.width, scene.settings.height);
@@ -205,10 +216,7 @@ TEST(PixelSampling, neyman_cost_is_neyman_where_samples_cost_alike_and_spends_le
   EXPECT_TRUE(bitwise_equal(plain, cost));
   EXPECT_EQ(plain_stats.camera_samples, cost_stats.camera_samples);
 
-  std::stringstream nff;
-  spd::write_spd_scene("balls", 2, nff);
-  Scene balls = read_nff(nff, "balls-2");
-  balls.settings.width = balls.settings.height = 48;
+  Scene balls = small_balls(48, 48, 1);
   balls.settings.pixel_sampling = PixelSampling::AdaptiveVariance;
   balls.settings.samples_per_pixel = 64;
   balls.settings.variance_threshold = 0.002f;
@@ -239,12 +247,7 @@ TEST(PixelSampling, gaussian_filter_keeps_a_flat_image_flat_and_softens_the_edge
 }
 
 TEST(PixelSampling, every_strategy_is_bit_identical_with_one_two_and_eight_threads) {
-  std::stringstream nff;
-  spd::write_spd_scene("balls", 2, nff);
-  Scene scene = read_nff(nff, "balls-2");
-  scene.settings.width = 40;
-  scene.settings.height = 32;
-  scene.settings.samples_per_pixel = 8;
+  Scene scene = small_balls(40, 32, 8);
   for (PixelSampling sampling : {PixelSampling::Uniform, PixelSampling::AdaptiveContrast, PixelSampling::AdaptiveVariance}) {
     for (ReconstructionFilter filter : {ReconstructionFilter::Box, ReconstructionFilter::Gaussian}) {
       scene.settings.pixel_sampling = sampling;
@@ -263,12 +266,7 @@ TEST(PixelSampling, every_strategy_is_bit_identical_with_one_two_and_eight_threa
 // rays and seeds, shared adaptive corners, and (with a wide filter) the samples of the pixels
 // just outside the window.
 TEST(PixelSampling, crop_window_gives_the_whole_renders_pixels) {
-  std::stringstream nff;
-  spd::write_spd_scene("balls", 2, nff);
-  Scene scene = read_nff(nff, "balls-2");
-  scene.settings.width = 40;
-  scene.settings.height = 32;
-  scene.settings.samples_per_pixel = 8;
+  Scene scene = small_balls(40, 32, 8);
   for (PixelSampling sampling : {PixelSampling::Uniform, PixelSampling::AdaptiveContrast, PixelSampling::AdaptiveVariance}) {
     for (ReconstructionFilter filter : {ReconstructionFilter::Box, ReconstructionFilter::Gaussian}) {
       scene.settings.pixel_sampling = sampling;

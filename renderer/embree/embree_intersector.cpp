@@ -384,31 +384,12 @@ void attach_mesh(RTCDevice device, RTCScene scene, const TriangleMesh& mesh, uns
     attach_triangle_mesh(device, scene, mesh, geom_id);
 }
 
-RTCScene new_scene(RTCDevice device, const EmbreeOptions& options, size_t triangles) {
-  RTCScene handle = rtcNewScene(device);
-  int flags = RTC_SCENE_FLAG_NONE;
-  if (options.robust) flags |= RTC_SCENE_FLAG_ROBUST;
-  if (choose_compact(options.compact, triangles)) flags |= RTC_SCENE_FLAG_COMPACT;
-  rtcSetSceneFlags(handle, RTCSceneFlags(flags));
-  switch (choose_build_quality(options.build_quality, triangles)) {
-    case EmbreeOptions::BuildQuality::Low:
-      rtcSetSceneBuildQuality(handle, RTC_BUILD_QUALITY_LOW);
-      break;
-    case EmbreeOptions::BuildQuality::High:
-      rtcSetSceneBuildQuality(handle, RTC_BUILD_QUALITY_HIGH);
-      break;
-    default:
-      rtcSetSceneBuildQuality(handle, RTC_BUILD_QUALITY_MEDIUM);
-      break;
-  }
-  return handle;
-}
 
 // An instanced mesh's own scene, which every instance of it refers to: its BVH is built
 // once, however many times the mesh is placed. The mesh is geometry 0 there.
 RTCScene build_prototype_scene(RTCDevice device, const TriangleMesh& mesh, const EmbreeOptions& options,
                                size_t scene_triangles, EmbreeGeometryStore& store) {
-  RTCScene handle = new_scene(device, options, scene_triangles);
+  RTCScene handle = new_embree_scene(device, options, scene_triangles);
   attach_mesh(device, handle, mesh, 0, options, store);
   rtcCommitScene(handle);
   throw_on_embree_error(device, "building an instanced mesh's BVH");
@@ -435,10 +416,30 @@ int64_t geometry_store_bytes(const EmbreeGeometryStore& store) {
   return bytes;
 }
 
+RTCScene new_embree_scene(RTCDevice device, const EmbreeOptions& options, size_t triangles) {
+  RTCScene handle = rtcNewScene(device);
+  int flags = RTC_SCENE_FLAG_NONE;
+  if (options.robust) flags |= RTC_SCENE_FLAG_ROBUST;
+  if (choose_compact(options.compact, triangles)) flags |= RTC_SCENE_FLAG_COMPACT;
+  rtcSetSceneFlags(handle, RTCSceneFlags(flags));
+  switch (choose_build_quality(options.build_quality, triangles)) {
+    case EmbreeOptions::BuildQuality::Low:
+      rtcSetSceneBuildQuality(handle, RTC_BUILD_QUALITY_LOW);
+      break;
+    case EmbreeOptions::BuildQuality::High:
+      rtcSetSceneBuildQuality(handle, RTC_BUILD_QUALITY_HIGH);
+      break;
+    default:
+      rtcSetSceneBuildQuality(handle, RTC_BUILD_QUALITY_MEDIUM);
+      break;
+  }
+  return handle;
+}
+
 RTCScene build_embree_scene(RTCDevice device, const Scene& scene, const EmbreeOptions& options,
                             EmbreeGeometryStore& store) {
   const size_t triangles = scene.primitive_count();
-  RTCScene handle = new_scene(device, options, triangles);
+  RTCScene handle = new_embree_scene(device, options, triangles);
 
   std::vector<RTCScene> prototypes(scene.meshes.size(), nullptr);
   const auto& table = scene.geometry_table();

@@ -87,16 +87,7 @@ BareBuild bare_embree_triangle_build(const Scene& scene, const EmbreeOptions& op
   const double cpu_start = process_cpu_seconds();
   RTCDevice device = rtcNewDevice(nullptr);
   if (!device) throw std::runtime_error("Embree: cannot create a device");
-  RTCScene handle = rtcNewScene(device);
-  int flags = RTC_SCENE_FLAG_NONE;
-  if (options.robust) flags |= RTC_SCENE_FLAG_ROBUST;
-  if (choose_compact(options.compact, triangles)) flags |= RTC_SCENE_FLAG_COMPACT;
-  rtcSetSceneFlags(handle, RTCSceneFlags(flags));
-  switch (choose_build_quality(options.build_quality, triangles)) {
-    case EmbreeOptions::BuildQuality::Low: rtcSetSceneBuildQuality(handle, RTC_BUILD_QUALITY_LOW); break;
-    case EmbreeOptions::BuildQuality::High: rtcSetSceneBuildQuality(handle, RTC_BUILD_QUALITY_HIGH); break;
-    default: rtcSetSceneBuildQuality(handle, RTC_BUILD_QUALITY_MEDIUM); break;
-  }
+  RTCScene handle = new_embree_scene(device, options, triangles);
   for (const TriangleMesh& m : scene.meshes) {
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     // Embree reads 16 bytes at the last vertex: Scene::finalize reserves a spare one.

@@ -47,6 +47,10 @@ int64_t geometry_store_bytes(const EmbreeGeometryStore& store);
 RTCScene build_embree_scene(RTCDevice device, const Scene& scene, const EmbreeOptions& options,
                             EmbreeGeometryStore& store);
 
+// An empty scene with the flags (robust, compact) and build quality that `options` choose for
+// `triangles` triangles: what build_embree_scene starts from, and the bare build too.
+RTCScene new_embree_scene(RTCDevice device, const EmbreeOptions& options, size_t triangles);
+
 // The intersect context of every trace of durer's: Embree's, followed by the watertight
 // test's per-ray shear (ray_shear) of up to 16 rays, computed once per ray instead of once
 // per candidate triangle. A callback uses lane i's shear only while the ray it is given
