@@ -33,6 +33,13 @@ POV_LADDER = [("no AA, 5x5", None, 3, 5, 1), ("+A0.3, 5x5", 0.3, 3, 5, 1),
 # 256 spp: two independent 16-spp references differ by RMSE 0.0040 (display space), a noise floor
 # that would count against every durer setting; at 256 spp it is about 4x lower.
 DURER_REFERENCE = ("reference", ["--pixel-sampling", "uniform", "--spp", "256", "--light-sampling", "stratified"], 64)
+
+
+def durer_reference(spp):
+    label, flags, light = DURER_REFERENCE
+    flags = list(flags)
+    flags[flags.index("--spp") + 1] = str(spp)
+    return (label, flags, light)
 # Whitted's adaptive supersampling with POV-Ray's measure of contrast; the threshold follows.
 # POV-Ray compares colours after its Antialias_Gamma of 2.5 (colour^(1/2.5)), so dark edges are
 # refined as a display shows them.
@@ -132,6 +139,9 @@ def main():
     ap.add_argument("--csv", default="povray_vs_durer.csv")
     ap.add_argument("--chart", default="assets/readme/povray_vs_durer.png")
     ap.add_argument("--plot-only", action="store_true")
+    ap.add_argument("--reference-spp", type=int, default=256,
+                    help="samples per pixel of durer's converged reference (default 256; 1024 takes about 4x "
+                         "as long and has half its noise)")
     ap.add_argument("--lattice-reference", action="store_true",
                     help="also measure durer against a reference made as POV-Ray's (adds minutes)")
     args = ap.parse_args()
@@ -140,7 +150,7 @@ def main():
         rows = []
         for renderer, ref_settings, ladder, make in [
                 ("POV-Ray 3.7", [("", POV_REFERENCE)], POV_LADDER, lambda s, o: pov_cmd(s, args.size, o)),
-                ("durer", [(" (vs 256-spp reference)", DURER_REFERENCE)] +
+                ("durer", [(f" (vs {args.reference_spp}-spp reference)", durer_reference(args.reference_spp))] +
                  ([(" (vs lattice reference, as POV-Ray's)", DURER_LATTICE_REFERENCE)] if args.lattice_reference else []),
                  DURER_LADDER, lambda s, o: durer_cmd(args.durer, s, args.size, o, work))]:
             refs = []
