@@ -147,30 +147,41 @@ def main():
     args = ap.parse_args()
     if not args.plot_only:
         work = tempfile.mkdtemp(prefix="durer-pov-")
-        rows = []
-        for renderer, ref_settings, ladder, make in [
-                ("POV-Ray 3.7", [("", POV_REFERENCE)], POV_LADDER, lambda s, o: pov_cmd(s, args.size, o)),
-                ("durer", [(f" (vs {args.reference_spp}-spp reference)", durer_reference(args.reference_spp))] +
-                 ([(" (vs lattice reference, as POV-Ray's)", DURER_LATTICE_REFERENCE)] if args.lattice_reference else []),
-                 DURER_LADDER, lambda s, o: durer_cmd(args.durer, s, args.size, o, work))]:
-            refs = []
+        renderers = [
+            ("POV-Ray 3.7", [("", POV_REFERENCE)], POV_LADDER, lambda s, o: pov_cmd(s, args.size, o)),
+            ("durer", [(f" (vs {args.reference_spp}-spp reference)", durer_reference(args.reference_spp))] +
+             ([(" (vs lattice reference, as POV-Ray's)", DURER_LATTICE_REFERENCE)] if args.lattice_reference else []),
+             DURER_LADDER, lambda s, o: durer_cmd(args.durer, s, args.size, o, work))]
+        points, refs = [], {}
+        for renderer, ref_settings, ladder, make in renderers:
+            refs[renderer] = []
             for suffix, ref_setting in ref_settings:
-                ref = os.path.join(work, f"{renderer.split()[0]}_ref{len(refs)}.png")
+                ref = os.path.join(work, f"{renderer.split()[0]}_ref{len(refs[renderer])}.png")
                 rw, rc, _ = timed(make(ref_setting, ref))
                 print(f"{renderer}{suffix} reference: wall {rw:.2f} s, cpu {rc:.2f} s", flush=True)
-                refs.append((suffix, ref))
+                refs[renderer].append((suffix, ref))
             for setting in ladder:
-                out = os.path.join(work, "test.png")
-                runs = [timed(make(setting, out)) for _ in range(args.runs)]
-                for suffix, ref in refs:
-                    rmse, rel = diff(args.durer, ref, out)
-                    row = {"renderer": renderer + suffix, "setting": setting[0], "size": args.size,
-                           "wall_s_median": round(statistics.median(r[0] for r in runs), 3),
-                           "cpu_s_median": round(statistics.median(r[1] for r in runs), 3),
-                           "render_cpu_s_median": round(statistics.median(r[2] for r in runs), 3),
-                           "rmse_display": rmse, "relative_mse_display": rel}
-                    print(",".join(str(v) for v in row.values()), flush=True)
-                    rows.append(row)
+                points.append({"renderer": renderer, "setting": setting, "make": make, "runs": [],
+                               "out": os.path.join(work, f"point{len(points)}.png")})
+        # Every row once per round, round after round, so that the machine's load drifts over
+        # both renderers alike: run one renderer's ladder after the other's, POV-Ray's and
+        # durer's times were taken minutes apart.
+        for round_index in range(args.runs):
+            print(f"round {round_index + 1} of {args.runs}", flush=True)
+            for p in points:
+                p["runs"].append(timed(p["make"](p["setting"], p["out"])))
+        rows = []
+        for p in points:
+            runs = p["runs"]
+            for suffix, ref in refs[p["renderer"]]:
+                rmse, rel = diff(args.durer, ref, p["out"])
+                row = {"renderer": p["renderer"] + suffix, "setting": p["setting"][0], "size": args.size,
+                       "wall_s_median": round(statistics.median(r[0] for r in runs), 3),
+                       "cpu_s_median": round(statistics.median(r[1] for r in runs), 3),
+                       "render_cpu_s_median": round(statistics.median(r[2] for r in runs), 3),
+                       "rmse_display": rmse, "relative_mse_display": rel}
+                print(",".join(str(v) for v in row.values()), flush=True)
+                rows.append(row)
         with open(args.csv, "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
             w.writeheader()
