@@ -344,7 +344,8 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
   if (s.light_samples > 0) meta.strings["durer:light_samples"] = std::to_string(s.light_samples);
   meta.strings["durer:filter"] = reconstruction_filter_name(s.filter);
   if (s.crop.active())
-    meta.strings["durer:crop"] = fmt::format("{},{},{},{} of {}x{}", s.crop.x, s.crop.y, s.crop.width, s.crop.height, s.width, s.height);
+    meta.strings["durer:crop"] =
+        fmt::format("{},{},{},{} of {}x{}", s.crop.x, s.crop.y, s.crop.width, s.crop.height, s.width, s.height);
   meta.strings["durer:spectral"] = renders_spectrally(scene, s) ? "on" : "off";
   for (const std::string& out : outputs) write_image(out, film, meta, {half_float, "", ""});
   NoiseSpread spread;
@@ -357,11 +358,15 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
   }
 
   const RayCounters& r = stats.rays;
+  const std::string size_label =
+      s.crop.active() ? fmt::format("{}x{} (crop {}x{} at {},{})", s.width, s.height, s.crop.width, s.crop.height,
+                                    s.crop.x, s.crop.y)
+                      : fmt::format("{}x{}", s.width, s.height);
   fmt::print(stderr,
              "durer: {} {} {} spp on {} threads: {} (CPU {:.3f} s) | {} primary, {} shadow, {} secondary rays | "
              "{:.2f} Mrays/s | "
              "{:.2f} samples/pixel{} | {} non-finite samples | wrote {}\n",
-             label, s.crop.active() ? fmt::format("{}x{} (crop {}x{} at {},{})", s.width, s.height, s.crop.width, s.crop.height, s.crop.x, s.crop.y) : fmt::format("{}x{}", s.width, s.height), s.samples_per_pixel, threads.thread_count(), format_duration(stats.seconds),
+             label, size_label, s.samples_per_pixel, threads.thread_count(), format_duration(stats.seconds),
              stats.cpu_seconds,
              r.primary, r.shadow, r.secondary, double(r.total()) / stats.seconds * 1e-6,
              double(stats.camera_samples) / double(std::max<uint64_t>(1, stats.pixels_sampled)),
