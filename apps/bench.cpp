@@ -388,45 +388,39 @@ json measure_band(const std::string& series, size_t triangles, const BenchOption
   const int rows = std::min(opt.band_rows, opt.band_size);
   band.crop = CropWindow{0, (opt.band_size - rows) / 2, opt.band_size, rows};
   const auto embree = make_embree_intersector(scene, opt.embree_options());
-  const auto naive = make_naive_intersector(scene);
-  render_once(scene, *embree, band);  // warm-up
-  RenderTimes embree_band, embree_whole, naive_band;
+  Measurement e, w;
+  RenderTimes embree_band, embree_whole;
+  e.rays = render_once(scene, *embree, band).stats.rays.total();  // warm-up, and the ray count
   time_renders(scene, *embree, band, embree_band, 3, 0.5);
-  const TimedRender n = render_once(scene, *naive, band);
-  naive_band.add(n);
-  while (naive_band.wall.size() < 3 && n.stats.seconds < 0.3) naive_band.add(render_once(scene, *naive, band));
+  const Measurement n = measure_naive(scene, band);
   // As many Embree renders again after naive's, so that both medians span the same stretch
   // of a shared machine's load.
   time_renders(scene, *embree, band, embree_band, embree_band.wall.size(), 0);
-  const TimedRender w = render_once(scene, *embree, whole);
-  embree_whole.add(w);
+  e.set_medians(embree_band);
+  w.rays = render_once(scene, *embree, whole).stats.rays.total();
   time_renders(scene, *embree, whole, embree_whole, 2, 0);
-  const uint64_t band_rays = n.stats.rays.total(), whole_rays = w.stats.rays.total();
-  const double e_ns = median(embree_band.wall) * 1e9 / double(band_rays);
-  const double e_cpu_ns = median(embree_band.cpu) * 1e9 / double(band_rays);
-  const double n_ns = median(naive_band.wall) * 1e9 / double(band_rays);
-  const double n_cpu_ns = median(naive_band.cpu) * 1e9 / double(band_rays);
+  w.set_medians(embree_whole);
   const json j = {{"series", series},
                   {"triangles", triangles},
                   {"image", opt.band_size},
                   {"band", {{"x", band.crop.x}, {"y", band.crop.y}, {"width", band.crop.width}, {"height", band.crop.height}}},
-                  {"band_rays", band_rays},
-                  {"embree_ns_per_ray", e_ns},
-                  {"embree_cpu_ns_per_ray", e_cpu_ns},
-                  {"embree_renders", embree_band.wall.size()},
-                  {"naive_ns_per_ray", n_ns},
-                  {"naive_cpu_ns_per_ray", n_cpu_ns},
-                  {"naive_renders", naive_band.wall.size()},
-                  {"ratio", n_ns / e_ns},
-                  {"ratio_cpu", n_cpu_ns / e_cpu_ns},
-                  {"whole_image_rays", whole_rays},
-                  {"embree_whole_image_ns_per_ray", median(embree_whole.wall) * 1e9 / double(whole_rays)},
-                  {"embree_whole_image_cpu_ns_per_ray", median(embree_whole.cpu) * 1e9 / double(whole_rays)}};
+                  {"band_rays", e.rays},
+                  {"embree_ns_per_ray", e.ns_per_ray},
+                  {"embree_cpu_ns_per_ray", e.cpu_ns_per_ray},
+                  {"embree_renders", e.renders},
+                  {"naive_ns_per_ray", n.ns_per_ray},
+                  {"naive_cpu_ns_per_ray", n.cpu_ns_per_ray},
+                  {"naive_renders", n.renders},
+                  {"ratio", n.ns_per_ray / e.ns_per_ray},
+                  {"ratio_cpu", n.cpu_ns_per_ray / e.cpu_ns_per_ray},
+                  {"whole_image_rays", w.rays},
+                  {"embree_whole_image_ns_per_ray", w.ns_per_ray},
+                  {"embree_whole_image_cpu_ns_per_ray", w.cpu_ns_per_ray}};
   std::cerr << fmt::format("  {} of {} triangles, band of {} rows of {}^2 ({} rays): embree {:.0f} CPU-ns/ray (whole "
                            "image {:.0f}), naive {:.0f}: {:.0f}x by CPU time, {:.0f}x by wall-clock\n",
-                           series, fmt_count(triangles), rows, opt.band_size, fmt_count(band_rays), e_cpu_ns,
-                           j["embree_whole_image_cpu_ns_per_ray"].get<double>(), n_cpu_ns, n_cpu_ns / e_cpu_ns,
-                           n_ns / e_ns);
+                           series, fmt_count(triangles), rows, opt.band_size, fmt_count(e.rays), e.cpu_ns_per_ray,
+                           w.cpu_ns_per_ray, n.cpu_ns_per_ray, n.cpu_ns_per_ray / e.cpu_ns_per_ray,
+                           n.ns_per_ray / e.ns_per_ray);
   return j;
 }
 

@@ -42,6 +42,17 @@ double median(std::vector<double> v) {
   return v.empty() ? 0 : v[v.size() / 2];
 }
 
+// A replayed packet's answers (lane k found a hit, or was occluded): counted as hits, and as
+// disagreements where they differ from what the renderer's trace recorded.
+template <typename Answer>
+void tally_packet(const RecordedPacket& p, Answer answer, uint64_t& hits, uint64_t& disagree) {
+  for (int k = 0; k < p.count; ++k) {
+    const bool a = answer(k);
+    hits += a;
+    disagree += a != bool((p.found_mask >> k) & 1u);
+  }
+}
+
 // Runs `trace(i, hits, disagreements)` for i in [0, n) on TBB's threads; returns the wall
 // and CPU seconds it took.
 template <typename Trace>
@@ -165,11 +176,7 @@ BareEmbreeReplay replay_with_bare_embree(const Scene& scene, const RecordedRays&
       fill_ray16(p.rays.data(), p.count, valid, packet);
       ShearedContext context(watertight, p.rays.data(), p.count, /*coherent=*/false);
       rtcOccluded16(valid, handle, &context.embree, &packet);
-      for (int k = 0; k < p.count; ++k) {
-        const bool blocked = packet.tfar[k] < 0;
-        hits += blocked;
-        disagree += blocked != bool((p.found_mask >> k) & 1u);
-      }
+      tally_packet(p, [&](int k) { return packet.tfar[k] < 0; }, hits, disagree);
     }));
     packets_s.add(timed_parallel_pass(rays.packets.size(), result.primary_packets, [&](size_t i,
                                                                                            uint64_t& hits,
@@ -180,11 +187,7 @@ BareEmbreeReplay replay_with_bare_embree(const Scene& scene, const RecordedRays&
       fill_rayhit16(p.rays.data(), p.count, valid, packet);
       ShearedContext context(watertight, p.rays.data(), p.count);
       rtcIntersect16(valid, handle, &context.embree, &packet);
-      for (int k = 0; k < p.count; ++k) {
-        const bool found = packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
-        hits += found;
-        disagree += found != bool((p.found_mask >> k) & 1u);
-      }
+      tally_packet(p, [&](int k) { return packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID; }, hits, disagree);
     }));
     single_s.add(timed_parallel_pass(primary.size(), result.primary_single, [&](size_t i, uint64_t& hits,
                                                                                     uint64_t& disagree) {
