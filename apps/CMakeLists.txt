@@ -1,10 +1,15 @@
+# The one place a render is assembled (backend, integrator, sample loop, metadata), shared by
+# every command, benchmark and test that renders.
+add_library(durer_assembly STATIC render_assembly.cpp)
+target_link_libraries(durer_assembly PUBLIC durer_io durer_shading durer_renderer PRIVATE spdlog::spdlog fmt::fmt)
+
 add_executable(durer durer.cpp batch.cpp diff_command.cpp progress_bar.cpp ray_tree_json.cpp)
-target_link_libraries(durer PRIVATE durer_io durer_shading durer_renderer CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(durer PRIVATE durer_assembly durer_io durer_shading durer_renderer CLI11::CLI11 nlohmann_json::nlohmann_json
   spdlog::spdlog fmt::fmt)
 
 # The benchmark of issue 3: Embree against naive over a ladder of sizes, and the bare-Embree limit.
 add_executable(durer-bench bench.cpp bench_scenes.cpp)
-target_link_libraries(durer-bench PRIVATE durer_io durer_shading durer_renderer CLI11::CLI11
+target_link_libraries(durer-bench PRIVATE durer_bench_support durer_assembly durer_io durer_shading durer_renderer CLI11::CLI11
   nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_definitions(durer-bench PRIVATE DURER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -17,5 +22,5 @@ target_compile_definitions(durer-stability PRIVATE DURER_SOURCE_DIR="${PROJECT_S
 
 # The large-mesh figures of issue 6: load + BVH build time, bytes per triangle, peak RSS.
 add_executable(durer-mesh-bench mesh_bench.cpp)
-target_link_libraries(durer-mesh-bench PRIVATE durer_io durer_shading durer_renderer CLI11::CLI11
+target_link_libraries(durer-mesh-bench PRIVATE durer_assembly durer_io durer_shading durer_renderer CLI11::CLI11
   nlohmann_json::nlohmann_json fmt::fmt)

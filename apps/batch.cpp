@@ -19,12 +19,13 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/progress_bar.h"
+#include "apps/render_assembly.h"
 #include "io/image_metadata.h"
 #include "io/image_output.h"
 #include "io/scene_loader.h"
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/sample_loop.h"
 #include "renderer/threading.h"
-#include "shading/whitted_integrator.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -56,17 +57,6 @@ struct Outcome {
 uint64_t fnv1a(const std::string& text, uint64_t h = 1469598103934665603ull) {
   for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
   return h;
-}
-
-// FNV-1a of a file's bytes (empty for a missing file), as `durer render` stores it.
-std::string file_hash(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return "";
-  uint64_t h = 1469598103934665603ull;
-  char buffer[1 << 16];
-  while (in.read(buffer, sizeof buffer) || in.gcount() > 0)
-    for (std::streamsize i = 0; i < in.gcount(); ++i) h = (h ^ uint8_t(buffer[i])) * 1099511628211ull;
-  return fmt::format("{:016x}", h);
 }
 
 double peak_rss_megabytes() {
@@ -218,6 +208,8 @@ void apply_job_settings(const json& job, RenderSettings& s) {
       throw std::invalid_argument("\"min_contribution\" must be a non-negative number");
     s.min_contribution = job["min_contribution"].get<float>();
   }
+  // The rules every source shares (renderer/render_settings.h): "max_depth: must be in ...".
+  validate_render_settings(s);
 }
 
 Vec3 vec3_of(const json& j, const char* key) {
@@ -354,24 +346,18 @@ uint64_t render_task(const Task& task, Scene& scene, const RenderSettings& scene
     if (!fs::is_directory(folder)) throw std::runtime_error(out + ": folder " + folder.string() + " does not exist");
     if (!is_linear_format(out)) check_display_transform();
   }
-  WhittedIntegrator integrator(scene, intersector, WhittedOptions::from(settings));
-  RenderStats stats;
-  const Film film = render_image(scene, intersector, integrator, settings, stats,
-                                 [&progress](double f, uint64_t, double) { progress.update(f); });
-  ImageMetadata meta;
-  meta.strings["durer:version"] = hooks.version;
-  meta.strings["durer:scene"] = task.scene;
-  meta.strings["durer:scene_hash"] = scene_hash;
-  meta.strings["durer:job"] = task.name;
-  meta.strings["durer:job_hash"] = task.hash;
-  if (task.frame) meta.strings["durer:frame"] = std::to_string(*task.frame);
-  meta.strings["durer:spp"] = std::to_string(settings.samples_per_pixel);
-  meta.strings["durer:seed"] = std::to_string(settings.seed);
-  meta.strings["durer:max_depth"] = std::to_string(settings.max_depth);
-  meta.strings["durer:min_contribution"] = fmt::format("{}", settings.min_contribution);
-  meta.strings["durer:accel"] = intersector.name();
-  meta.strings["durer:render_time_s"] = fmt::format("{:.3f}", stats.seconds);
-  meta.strings["durer:threads"] = std::to_string(threads);
+  RenderProvenance provenance;
+  provenance.scene = task.scene;
+  provenance.scene_hash = scene_hash;
+  provenance.job = task.name;
+  provenance.job_hash = task.hash;
+  if (task.frame) provenance.frame = std::to_string(*task.frame);
+  provenance.threads = threads;
+  const Render render =
+      render_scene(scene, intersector, provenance, [&progress](double f, uint64_t, double) { progress.update(f); });
+  const Film& film = render.image;
+  const ImageMetadata& meta = render.metadata;
+  const RenderStats& stats = render.stats;
   for (const std::string& out : task.outputs) write_image(out, film, meta, {hooks.half_float, "", ""});
   return stats.rays.total();
 }
@@ -389,7 +375,7 @@ int run_tasks(std::vector<Task>& tasks, const BatchHooks& hooks, bool resume, st
   for (size_t i = 0; i < tasks.size(); ++i) {
     Task& t = tasks[i];
     if (!t.error.empty()) continue;
-    if (!scene_hashes.count(t.scene)) scene_hashes[t.scene] = file_hash(t.scene);
+    if (!scene_hashes.count(t.scene)) scene_hashes[t.scene] = scene_file_hash(t.scene);
     t.hash = task_hash(t, scene_hashes[t.scene], hooks);
     for (const std::string& o : t.outputs)
       if (!claimed.insert(fs::absolute(o).lexically_normal().string()).second)
@@ -449,7 +435,7 @@ int run_tasks(std::vector<Task>& tasks, const BatchHooks& hooks, bool resume, st
     std::string load_error;
     try {
       scene = std::make_unique<Scene>(load_scene(scene_path));
-      intersector = hooks.make_intersector ? hooks.make_intersector(*scene) : make_embree_intersector(*scene);
+      intersector = hooks.make_intersector ? hooks.make_intersector(*scene) : make_backend(*scene, BackendChoice{});
     } catch (const std::exception& e) {
       load_error = e.what();
     }

@@ -23,14 +23,16 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/bench_scenes.h"
+#include "apps/render_assembly.h"
 #include "io/nff_reader.h"
 #include "io/scene_loader.h"
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/embree/embree_replay.h"
 #include "renderer/intersector.h"
+#include "renderer/naive/naive_intersector.h"
 #include "renderer/recording_intersector.h"
 #include "renderer/sample_loop.h"
 #include "renderer/threading.h"
-#include "shading/whitted_integrator.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -74,13 +76,6 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-WhittedOptions whitted_options(const RenderSettings& s) {
-  WhittedOptions o;
-  o.max_depth = s.max_depth;
-  o.min_contribution = s.min_contribution;
-  return o;
-}
-
 // One render, with the CPU time it took beside the wall-clock time in its stats: on cores
 // that other processes share, CPU time hardly moves while wall-clock time does.
 struct TimedRender {
@@ -89,10 +84,9 @@ struct TimedRender {
 };
 
 TimedRender render_once(const Scene& scene, const Intersector& intersector, const RenderSettings& settings) {
-  const WhittedIntegrator integrator(scene, intersector, whitted_options(settings));
   TimedRender r;
   const double cpu_start = process_cpu_seconds();
-  render_image(scene, intersector, integrator, settings, r.stats);
+  r.stats = render_scene(scene, settings, intersector, RenderProvenance{}).stats;
   r.cpu_s = process_cpu_seconds() - cpu_start;
   return r;
 }

@@ -13,34 +13,25 @@
 #include "apps/batch.h"
 #include "apps/diff_command.h"
 #include "apps/progress_bar.h"
+#include "apps/render_assembly.h"
 #include "apps/ray_tree_json.h"
 #include "io/image_output.h"
 #include "io/scene_error.h"
 #include "io/scene_loader.h"
 #include "io/spd_generators.h"
 #include "renderer/camera.h"
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/intersector.h"
+#include "renderer/naive/naive_intersector.h"
 #include "renderer/sample_loop.h"
 #include "renderer/threading.h"
-#include "shading/spectral_whitted_integrator.h"
-#include "shading/whitted_integrator.h"
 
 namespace fs = std::filesystem;
 
 namespace durer {
 namespace {
 
-constexpr const char* kVersion = "0.1.0";
-
-// Which intersection backend traces the rays. Not a render setting: the image is the same.
-struct AccelChoice {
-  std::string backend = "embree";
-  std::string sphere_method;  // for the naive backend; empty: its default (geometric)
-  std::string bvh_compact = "auto", bvh_quality = "auto";  // Embree's, chosen by size on auto
-  // Embree's triangles: "watertight" (durer's watertight test as user geometry) or "embree"
-  // (Embree's own robust triangles).
-  std::string triangles = "watertight";
-};
+constexpr const char* kVersion = kDurerVersion;
 
 // Settings a user may override on the command line; unset ones keep the scene's.
 struct SettingOverrides {
@@ -50,9 +41,9 @@ struct SettingOverrides {
   std::optional<uint64_t> seed;
   int threads = 0;
   bool no_packets = false;
-  AccelChoice accel;
+  BackendChoice accel;
   // Distribution ray tracing.
-  std::optional<std::string> pixel_sampling, pixel_pattern, light_sampling, filter, spectral, variance_criterion,
+  std::optional<std::string> integrator, pixel_sampling, pixel_pattern, light_sampling, filter, spectral, variance_criterion,
       contrast_metric;
   bool adaptive_penumbra = false, exact_lit_subgrids = false;
   std::optional<int> light_samples;
@@ -108,6 +99,10 @@ struct SettingOverrides {
     app.add_flag_callback(
         "--watertight", [this] { accel.triangles = "watertight"; },
         "Same as --triangles watertight, the default");
+    app.add_option("--integrator", integrator,
+                   "How light is transported: whitted (default: Whitted recursion with the distribution effects: "
+                   "area lights, glossy, depth of field, motion blur, dispersion)")
+        ->check(CLI::IsMember(std::vector<std::string>{"whitted"}));
     app.add_option("--pixel-sampling", pixel_sampling,
                    "Anti-aliasing: uniform (default: --spp samples laid out by --pixel-pattern), adaptive-contrast "
                    "(Whitted: sample the pixel corners, subdivide where they differ by more than "
@@ -167,7 +162,7 @@ struct SettingOverrides {
     app.add_flag("--exact-lit-subgrids", exact_lit_subgrids,
                  "With --adaptive-penumbra, for quad lights on surfaces without a Phong highlight: a sub-grid "
                  "whose corner shadow rays all reach the light adds its cells' exact irradiance (Lambert's "
-                 "polygon formula) instead of the sum of their samples, which are then not evaluated. Implies "
+                 "polygon formula) instead of the sum of their samples, which are then not evaluated. Needs "
                  "--adaptive-penumbra");
     app.add_option("--projection", projection,
                    "Camera projection: perspective (default), fisheye (equidistant, --fov up to 360), "
@@ -218,9 +213,7 @@ struct SettingOverrides {
     if (spectral) parse_spectral_mode(*spectral, s.spectral);
     if (adaptive_penumbra) s.adaptive_penumbra = true;
     if (adaptive_penumbra_level) s.adaptive_penumbra_level = *adaptive_penumbra_level;
-    if (exact_lit_subgrids) s.exact_lit_subgrids = s.adaptive_penumbra = true;
-    if (s.adaptive_penumbra_level < 0 || s.adaptive_penumbra_level > 5)
-      throw std::invalid_argument("--adaptive-penumbra-level must be in [0, 5]");
+    if (exact_lit_subgrids) s.exact_lit_subgrids = true;
     if (light_samples) s.light_samples = *light_samples;
     if (contrast_threshold) s.contrast_threshold = float(*contrast_threshold);
     if (variance_threshold) s.variance_threshold = float(*variance_threshold);
@@ -229,55 +222,18 @@ struct SettingOverrides {
     if (contrast_gamma) s.contrast_gamma = float(*contrast_gamma);
     if (contrast_max_depth) s.contrast_max_depth = *contrast_max_depth;
     if (variance_min_samples) s.variance_min_samples = *variance_min_samples;
-    if (s.contrast_max_depth < 0 || s.contrast_max_depth > 8)
-      throw std::invalid_argument("--contrast-max-depth must be in [0, 8]");
-    if (s.variance_min_samples < 2) throw std::invalid_argument("--variance-min-samples must be at least 2");
-    if (s.width <= 0 || s.height <= 0)
-      throw std::invalid_argument(fmt::format("resolution must be positive, got {}x{}", s.width, s.height));
     if (!crop.empty()) s.crop = CropWindow{crop[0], crop[1], crop[2], crop[3]};
-    if (const std::string e = crop_window_error(s); !e.empty()) throw std::invalid_argument(e);
-    if (s.samples_per_pixel <= 0) throw std::invalid_argument("--spp must be positive");
-    if (s.max_depth < 0) throw std::invalid_argument("--max-depth must not be negative");
-    if (s.tile_size <= 0) throw std::invalid_argument("--tile-size must be positive");
+    if (integrator) parse_integrator(*integrator, s.integrator);
+    // The rules every source shares (renderer/render_settings.h), named by the option here.
+    try {
+      validate_render_settings(s);
+    } catch (const SettingError& e) {
+      throw std::invalid_argument(e.option() + ": " + e.message());
+    }
   }
 };
 
-std::unique_ptr<Intersector> make_intersector(const Scene& scene, const AccelChoice& accel) {
-  if (accel.backend == "naive") {
-    NaiveOptions options;
-    if (accel.sphere_method == "algebraic") options.sphere_method = NaiveOptions::SphereMethod::Algebraic;
-    if (accel.sphere_method == "stable") options.sphere_method = NaiveOptions::SphereMethod::Stable;
-    return make_naive_intersector(scene, options);
-  }
-  if (!accel.sphere_method.empty()) spdlog::warn("--sphere-method applies to --accel naive only; ignored");
-  EmbreeOptions options;
-  if (accel.bvh_compact == "on") options.compact = EmbreeOptions::Compact::On;
-  if (accel.bvh_compact == "off") options.compact = EmbreeOptions::Compact::Off;
-  if (accel.bvh_quality == "low") options.build_quality = EmbreeOptions::BuildQuality::Low;
-  if (accel.bvh_quality == "medium") options.build_quality = EmbreeOptions::BuildQuality::Medium;
-  if (accel.bvh_quality == "high") options.build_quality = EmbreeOptions::BuildQuality::High;
-  options.watertight_triangles = accel.triangles == "watertight";
-  return make_embree_intersector(scene, options);
-}
-
 Scene load_or_default(const std::string& path) { return path.empty() ? default_scene() : load_scene(path); }
-
-// FNV-1a of the scene file's bytes (or of the generator's name), for reproducibility.
-std::string scene_hash(const std::string& path) {
-  uint64_t h = 1469598103934665603ull;
-  auto feed = [&](const char* data, size_t n) {
-    for (size_t i = 0; i < n; ++i) h = (h ^ uint8_t(data[i])) * 1099511628211ull;
-  };
-  if (path.empty()) {
-    const std::string tag = std::string("default-scene-") + kVersion;
-    feed(tag.data(), tag.size());
-  } else {
-    std::ifstream in(path, std::ios::binary);
-    char buffer[1 << 16];
-    while (in.read(buffer, sizeof buffer) || in.gcount() > 0) feed(buffer, size_t(in.gcount()));
-  }
-  return fmt::format("{:016x}", h);
-}
 
 int run_render(const std::string& scene_path, const std::vector<std::string>& outputs_in,
                const SettingOverrides& overrides, bool half_float, const std::string& variance_path) {
@@ -303,51 +259,23 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
     if (!is_linear_format(out)) check_display_transform();
 
   TracingThreads threads(scene.settings.threads);
-  const auto intersector = make_intersector(scene, overrides.accel);
-  const std::unique_ptr<Integrator> integrator_ptr = make_whitted_integrator(scene, *intersector, scene.settings);
-  const Integrator& integrator = *integrator_ptr;
+  const auto intersector = make_backend(scene, overrides.accel);
   const std::string label = scene_path.empty() ? "default scene" : fs::path(scene_path).filename().string();
-  RenderStats stats;
-  Film film, variance;
+  RenderProvenance provenance;
+  provenance.scene = scene_path.empty() ? "<default scene>" : scene_path;
+  provenance.scene_hash = scene_file_hash(scene_path);
+  provenance.threads = threads.thread_count();
+  Render render;
   {
     ProgressBar bar(label);
-    film = render_image(scene, *intersector, integrator, scene.settings, stats,
-                        [&bar](double f, uint64_t rays, double t) { bar.update(f, rays, t); },
-                        variance_path.empty() ? nullptr : &variance);
+    render = render_scene(scene, *intersector, provenance,
+                          [&bar](double f, uint64_t rays, double t) { bar.update(f, rays, t); }, !variance_path.empty());
   }
   const RenderSettings& s = scene.settings;
-  ImageMetadata meta;
-  meta.strings["durer:version"] = kVersion;
-  meta.strings["durer:scene"] = scene_path.empty() ? "<default scene>" : scene_path;
-  meta.strings["durer:scene_hash"] = scene_hash(scene_path);
-  meta.strings["durer:spp"] = std::to_string(s.samples_per_pixel);
-  meta.strings["durer:seed"] = std::to_string(s.seed);
-  meta.strings["durer:max_depth"] = std::to_string(s.max_depth);
-  meta.strings["durer:min_contribution"] = fmt::format("{}", s.min_contribution);
-  meta.strings["durer:accel"] = intersector->name();
-  meta.strings["durer:render_time_s"] = fmt::format("{:.3f}", stats.seconds);
-  meta.strings["durer:render_cpu_s"] = fmt::format("{:.3f}", stats.cpu_seconds);
-  meta.strings["durer:threads"] = std::to_string(threads.thread_count());
-  meta.strings["durer:pixel_sampling"] = pixel_sampling_name(s.pixel_sampling);
-  meta.strings["durer:pixel_pattern"] = sample_pattern_name(s.pixel_pattern);
-  if (s.pixel_sampling == PixelSampling::AdaptiveVariance)
-    meta.strings["durer:variance_criterion"] =
-        fmt::format("{} {}", variance_criterion_name(s.variance_criterion), s.variance_threshold);
-  if (s.pixel_sampling == PixelSampling::AdaptiveContrast)
-    meta.strings["durer:contrast"] = fmt::format("{} {} depth {} gamma {}", contrast_metric_name(s.contrast_metric),
-                                                 s.contrast_threshold, s.contrast_max_depth, s.contrast_gamma);
-  meta.strings["durer:light_sampling"] = sample_pattern_name(s.light_pattern);
-  meta.strings["durer:adaptive_penumbra"] =
-      s.adaptive_penumbra ? fmt::format("on, level {}{}", s.adaptive_penumbra_level,
-                                        s.exact_lit_subgrids ? ", exact lit sub-grids" : "")
-                          : "off";
-  if (s.light_samples > 0) meta.strings["durer:light_samples"] = std::to_string(s.light_samples);
-  meta.strings["durer:filter"] = reconstruction_filter_name(s.filter);
-  if (s.crop.active())
-    meta.strings["durer:crop"] =
-        fmt::format("{},{},{},{} of {}x{}", s.crop.x, s.crop.y, s.crop.width, s.crop.height, s.width, s.height);
-  meta.strings["durer:spectral"] = renders_spectrally(scene, s) ? "on" : "off";
-  for (const std::string& out : outputs) write_image(out, film, meta, {half_float, "", ""});
+  const RenderStats& stats = render.stats;
+  const ImageMetadata& meta = render.metadata;
+  const Film& variance = render.sample_variance;
+  for (const std::string& out : outputs) write_image(out, render.image, meta, {half_float, "", ""});
   NoiseSpread spread;
   if (!variance_path.empty()) {
     spread = noise_spread(variance);
@@ -386,35 +314,18 @@ int run_trace(const std::string& scene_path, int px, int py, int sample, const S
   Scene scene = load_or_default(scene_path);
   overrides.apply(scene.settings);
   overrides.apply_camera(scene.camera);
-  const RenderSettings& s = scene.settings;
-  if (px < 0 || py < 0 || px >= s.width || py >= s.height)
-    throw std::invalid_argument(fmt::format("pixel ({}, {}) is outside the {}x{} image", px, py, s.width, s.height));
-  if (sample < 0 || sample >= s.samples_per_pixel)
-    throw std::invalid_argument(fmt::format("--sample must be in [0, {})", s.samples_per_pixel));
   TracingThreads threads(1);
-  const auto intersector = make_intersector(scene, overrides.accel);
-  WhittedIntegrator integrator(scene, *intersector, WhittedOptions::from(s));
-  const PinholeCamera camera(scene.camera, s.width, s.height);
-  // The same sample the renderer traces for this pixel.
-  SampleContext context;
-  context.rng = Pcg32::for_sample(s.seed, uint64_t(py) * s.width + px, uint64_t(sample));
-  // The same uniform sample the renderer traces for this pixel.
-  const CameraSample c = uniform_camera_sample(s, px, py, sample, s.samples_per_pixel, scene.has_motion(), context.rng);
-  const float dx = c.film_x - float(px), dy = c.film_y - float(py);
-  Ray ray;
-  if (!camera.generate_ray(c.film_x, c.film_y, c.lens_u, c.lens_v, ray))
-    throw std::invalid_argument(fmt::format("pixel ({}, {}) lies outside the camera's image circle", px, py));
-  ray.time = c.time;
-  context.time = c.time;
+  const auto intersector = make_backend(scene, overrides.accel);
   RayTreeNode tree;
-  const Rgb value = integrator.radiance_with_tree(ray, context, tree);
+  const TracedSample traced = trace_pixel_sample(scene, *intersector, px, py, sample, tree);
+  const Rgb value = traced.radiance;
   nlohmann::json out;
   out["scene"] = scene_path.empty() ? "<default scene>" : scene_path;
   out["pixel"] = {px, py};
   out["sample"] = sample;
-  out["film_position"] = {px + dx, py + dy};
+  out["film_position"] = {traced.film_x, traced.film_y};
   out["radiance"] = {value.x, value.y, value.z};
-  out["rays"] = {{"primary", 1}, {"shadow", context.counters.shadow}, {"secondary", context.counters.secondary}};
+  out["rays"] = {{"primary", 1}, {"shadow", traced.rays.shadow}, {"secondary", traced.rays.secondary}};
   out["tree"] = ray_tree_to_json(tree, scene);
   std::cout << out.dump(2) << "\n";
   return 0;
@@ -500,7 +411,7 @@ int main(int argc, char** argv) {
   auto batch_hooks = [&](const SettingOverrides& overrides, bool half) {
     BatchHooks hooks;
     hooks.apply_overrides = [&overrides](RenderSettings& s) { overrides.apply(s); };
-    hooks.make_intersector = [&overrides](const Scene& s) { return make_intersector(s, overrides.accel); };
+    hooks.make_intersector = [&overrides](const Scene& s) { return make_backend(s, overrides.accel); };
     hooks.version = kVersion;
     hooks.half_float = half;
     for (int i = 2; i < argc; ++i) {

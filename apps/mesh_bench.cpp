@@ -13,12 +13,13 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "apps/render_assembly.h"
 #include "io/default_view.h"
 #include "io/mesh_file.h"
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/intersector.h"
 #include "renderer/sample_loop.h"
 #include "renderer/threading.h"
-#include "shading/whitted_integrator.h"
 
 namespace {
 
@@ -132,9 +133,7 @@ int main(int argc, char** argv) {
     scene.settings.samples_per_pixel = spp;
     scene.camera = camera_framing(bounds, size, size);
     scene.point_lights = thumbnail_light_rig(bounds, scene.camera);
-    WhittedIntegrator integrator(scene, *intersector, WhittedOptions::from(scene.settings));
-    RenderStats stats;
-    render_image(scene, *intersector, integrator, scene.settings, stats);
+    const RenderStats stats = render_scene(scene, *intersector, RenderProvenance{}).stats;
     out["render_size"] = size;
     out["render_s"] = stats.seconds;
     out["rays"] = stats.rays.total();

@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "renderer/scene.h"
-#include "shading/ray_tree.h"
+#include "renderer/ray_tree.h"
 
 namespace durer {
 

@@ -25,6 +25,8 @@
 #include "io/ply_reader.h"
 #include "io/polygon_mesh.h"
 #include "io/scene_error.h"
+#include "renderer/embree/embree_intersector.h"
+#include "renderer/naive/naive_intersector.h"
 #include "renderer/threading.h"
 
 namespace fs = std::filesystem;

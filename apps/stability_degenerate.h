@@ -10,6 +10,7 @@
 #include "io/json_scene_reader.h"
 #include "io/nff_reader.h"
 #include "io/scene_error.h"
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/intersector.h"
 #include "renderer/sample_loop.h"
 #include "shading/whitted_integrator.h"

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/intersector.h"
 #include "renderer/sample_loop.h"
 #include "shading/optics.h"

@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "apps/stability_scenes.h"
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/intersector.h"
 #include "renderer/sample_loop.h"
 #include "shading/whitted_integrator.h"

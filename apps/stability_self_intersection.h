@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/intersector.h"
 #include "renderer/ray_offset.h"
 #include "renderer/sample_loop.h"

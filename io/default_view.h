@@ -6,7 +6,7 @@
 
 #include "renderer/camera.h"
 #include "renderer/vector.h"
-#include "shading/light.h"
+#include "renderer/light.h"
 
 namespace durer {
 

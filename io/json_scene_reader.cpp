@@ -281,41 +281,35 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
       const std::string name = r.string(s, key, "");
       if (!name.empty() && !parse(name, field)) r.fail(key, "unknown value '" + name + "' (" + allowed + ")");
     };
+    choice("integrator", parse_integrator, rs.integrator, "whitted");
     choice("pixel_sampling", parse_pixel_sampling, rs.pixel_sampling, "uniform, adaptive-contrast, adaptive-variance");
     choice("pixel_pattern", parse_sample_pattern, rs.pixel_pattern, "regular, random, stratified, sobol");
     choice("light_sampling", parse_sample_pattern, rs.light_pattern, "regular, random, stratified");
-    if (rs.light_pattern == SamplePattern::Sobol)
-      r.fail("light_sampling", "sobol is a pixel pattern; lights take regular, random or stratified");
     choice("variance_criterion", parse_variance_criterion, rs.variance_criterion, "neyman, neyman-cost, relative");
     choice("contrast_metric", parse_contrast_metric, rs.contrast_metric, "max, sum");
     choice("filter", parse_reconstruction_filter, rs.filter, "box, gaussian");
     choice("spectral", parse_spectral_mode, rs.spectral, "auto, on, off");
     rs.adaptive_penumbra = r.boolean(s, "adaptive_penumbra", rs.adaptive_penumbra);
     rs.adaptive_penumbra_level = r.integer(s, "adaptive_penumbra_level", rs.adaptive_penumbra_level);
-    if (rs.adaptive_penumbra_level < 0 || rs.adaptive_penumbra_level > 5)
-      r.fail("adaptive_penumbra_level", "must be in [0, 5]");
     rs.exact_lit_subgrids = r.boolean(s, "exact_lit_subgrids", rs.exact_lit_subgrids);
-    if (rs.exact_lit_subgrids && !rs.adaptive_penumbra) r.fail("exact_lit_subgrids", "needs \"adaptive_penumbra\": true");
     rs.light_samples = r.integer(s, "light_samples", rs.light_samples);
-    if (rs.light_samples < 0 || rs.light_samples > 1024) r.fail("light_samples", "must be in [0, 1024] (0: each light's own)");
     rs.contrast_threshold = r.real(s, "contrast_threshold", rs.contrast_threshold);
     rs.contrast_max_depth = r.integer(s, "contrast_max_depth", rs.contrast_max_depth);
     rs.contrast_gamma = r.real(s, "contrast_gamma", rs.contrast_gamma);
-    if (!(rs.contrast_gamma > 0)) r.fail("contrast_gamma", "must be positive");
     rs.variance_threshold = r.real(s, "variance_threshold", rs.variance_threshold);
     rs.variance_min_samples = r.integer(s, "variance_min_samples", rs.variance_min_samples);
-    if (rs.contrast_max_depth < 0 || rs.contrast_max_depth > 8) r.fail("contrast_max_depth", "must be in [0, 8]");
-    if (rs.variance_min_samples < 2) r.fail("variance_min_samples", "must be at least 2");
-    if (rs.width <= 0 || rs.height <= 0) r.fail("width", "resolution must be positive");
     if (s.contains("crop")) {
       const json& c = s.at("crop");
       if (!c.is_array() || c.size() != 4 || !std::all_of(c.begin(), c.end(), [](const json& v) { return v.is_number_integer(); }))
         r.fail("crop", "must be [x, y, width, height] in pixels");
       rs.crop = CropWindow{c[0].get<int>(), c[1].get<int>(), c[2].get<int>(), c[3].get<int>()};
-      if (const std::string e = crop_window_error(rs); !e.empty()) r.fail("crop", e);
     }
-    if (rs.samples_per_pixel <= 0) r.fail("spp", "must be positive");
-    if (rs.max_depth < 0) r.fail("max_depth", "must not be negative");
+    // The rules every source shares (renderer/render_settings.h), reported at their key.
+    try {
+      validate_render_settings(rs);
+    } catch (const SettingError& e) {
+      r.fail(e.key(), e.message());
+    }
   }
   scene.background = top.vec3(root, "background", scene.background);
 

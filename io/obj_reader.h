@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "io/polygon_mesh.h"
-#include "shading/material.h"
+#include "renderer/material.h"
 
 namespace durer {
 

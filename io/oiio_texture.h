@@ -4,7 +4,7 @@
 #include <memory>
 #include <string>
 
-#include "shading/texture.h"
+#include "renderer/texture.h"
 
 namespace durer {
 

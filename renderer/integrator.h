@@ -2,9 +2,11 @@
 #pragma once
 
 #include <cstdint>
+#include <stdexcept>
 
 #include "renderer/random.h"
 #include "renderer/ray.h"
+#include "renderer/ray_tree.h"
 
 namespace durer {
 
@@ -48,6 +50,11 @@ class Integrator {
                                         const bool* active, int count, SampleContext* contexts, Rgb* out) const {
     for (int i = 0; i < count; ++i)
       out[i] = active[i] ? radiance_from_first_hit(camera_rays[i], found[i] ? &hits[i] : nullptr, contexts[i]) : Rgb(0.0f);
+  }
+  // radiance(), recording every ray the sample spawns into `tree` (its root the camera ray),
+  // for `durer trace`. The same random stream is drawn, so the value is radiance()'s.
+  virtual Rgb radiance_with_tree(const Ray& camera_ray, SampleContext& context, RayTreeNode& tree) const {
+    throw std::logic_error("this integrator does not record ray trees");
   }
 };
 

@@ -1,6 +1,61 @@
 #include "renderer/render_settings.h"
 
+#include <cmath>
+
+#include <fmt/format.h>
+
 namespace durer {
+
+std::string SettingError::option() const {
+  std::string o = "--" + key_;
+  for (char& c : o)
+    if (c == '_') c = '-';
+  return o;
+}
+
+bool parse_integrator(const std::string& name, IntegratorKind& out) {
+  if (name == "whitted") out = IntegratorKind::Whitted;
+  else return false;
+  return true;
+}
+
+const char* integrator_name(IntegratorKind k) {
+  switch (k) {
+    case IntegratorKind::Whitted: return "whitted";
+  }
+  return "?";
+}
+
+void validate_render_settings(const RenderSettings& s) {
+  auto in_range = [](const char* key, long long value, long long low, long long high) {
+    if (value < low || value > high)
+      throw SettingError(key, fmt::format("must be in [{}, {}], got {}", low, high, value));
+  };
+  auto positive = [](const char* key, float value) {
+    if (!(value > 0) || !std::isfinite(value)) throw SettingError(key, fmt::format("must be a positive number, got {}", value));
+  };
+  in_range("width", s.width, 1, kMaxImageSide);
+  in_range("height", s.height, 1, kMaxImageSide);
+  if (const std::string e = crop_window_error(s); !e.empty()) throw SettingError("crop", e);
+  in_range("spp", s.samples_per_pixel, 1, kMaxSamplesPerPixel);
+  in_range("max_depth", s.max_depth, 0, kMaxRecursionDepth);
+  if (!(s.min_contribution >= 0) || !std::isfinite(s.min_contribution))
+    throw SettingError("min_contribution", fmt::format("must be a non-negative number, got {}", s.min_contribution));
+  in_range("threads", s.threads, 0, 4096);
+  in_range("tile_size", s.tile_size, 1, kMaxImageSide);
+  if (s.light_pattern == SamplePattern::Sobol)
+    throw SettingError("light_sampling", "sobol is a pixel pattern; lights take regular, random or stratified");
+  in_range("adaptive_penumbra_level", s.adaptive_penumbra_level, 0, 5);
+  if (s.exact_lit_subgrids && !s.adaptive_penumbra)
+    throw SettingError("exact_lit_subgrids", "needs adaptive_penumbra (it refines what adaptive penumbra sampling infers)");
+  in_range("light_samples", s.light_samples, 0, 1024);
+  if (!(s.contrast_threshold >= 0) || !std::isfinite(s.contrast_threshold))
+    throw SettingError("contrast_threshold", fmt::format("must be a non-negative number, got {}", s.contrast_threshold));
+  positive("contrast_gamma", s.contrast_gamma);
+  in_range("contrast_max_depth", s.contrast_max_depth, 0, 8);
+  positive("variance_threshold", s.variance_threshold);
+  in_range("variance_min_samples", s.variance_min_samples, 2, kMaxSamplesPerPixel);
+}
 
 bool parse_sample_pattern(const std::string& name, SamplePattern& out) {
   if (name == "regular") out = SamplePattern::Regular;

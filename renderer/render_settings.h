@@ -52,7 +52,22 @@ struct CropWindow {
   bool active() const { return width > 0 && height > 0; }
 };
 
+// Which integrator solves for the light along camera rays (shading/integrators.h builds it).
+enum class IntegratorKind {
+  Whitted,  // Whitted recursion with the distribution effects (Cook et al. 1984)
+};
+
+// The deepest recursion any source (command line, scene file, manifest) may ask for. Whitted's
+// recursion costs one stack frame pair per bounce (about 1.2 KB in a release build, several
+// times that under a sanitizer); the tracing threads' 256 MB stacks hold this depth in every
+// build with room to spare, so no depth a user can ask for overflows them.
+inline constexpr int kMaxRecursionDepth = 10000;
+// The largest image side: a 65536^2 film of RGB floats is 48 GiB, beyond any machine's memory.
+inline constexpr int kMaxImageSide = 65536;
+inline constexpr int kMaxSamplesPerPixel = 1 << 20;
+
 struct RenderSettings {
+  IntegratorKind integrator = IntegratorKind::Whitted;
   int width = 512;
   int height = 512;
   CropWindow crop;
@@ -99,12 +114,37 @@ struct RenderSettings {
 
 }  // namespace durer
 
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace durer {
 
+// A render setting out of its range, or at odds with another. `key` is the setting's name in
+// the scene file's "render" block and the batch manifest (the command line's option is
+// --key with - for _); `message` says what was expected. The same rules, and the same
+// message, whichever source the value came from.
+class SettingError : public std::invalid_argument {
+ public:
+  SettingError(const std::string& key, const std::string& message)
+      : std::invalid_argument(key + ": " + message), key_(key), message_(message) {}
+  const std::string& key() const { return key_; }
+  const std::string& message() const { return message_; }
+  // The command-line option that sets `key`: --max-depth for max_depth.
+  std::string option() const;
+
+ private:
+  std::string key_, message_;
+};
+
+// Throws SettingError for the first invalid setting. Every source calls it once its values
+// are in: the scene readers after the "render" block, the batch after a job's keys, the
+// command line after its overrides.
+void validate_render_settings(const RenderSettings& settings);
+
 // Names of the enumerations, as the scene format and the command line spell them.
+bool parse_integrator(const std::string& name, IntegratorKind& out);                // whitted
+const char* integrator_name(IntegratorKind k);
 bool parse_sample_pattern(const std::string& name, SamplePattern& out);     // regular|random|stratified|sobol
 bool parse_pixel_sampling(const std::string& name, PixelSampling& out);     // uniform|adaptive-contrast|adaptive-variance
 bool parse_reconstruction_filter(const std::string& name, ReconstructionFilter& out);  // box|gaussian

@@ -11,8 +11,8 @@
 #include "renderer/render_settings.h"
 #include "renderer/transform.h"
 #include "renderer/vector.h"
-#include "shading/light.h"
-#include "shading/material.h"
+#include "renderer/light.h"
+#include "renderer/material.h"
 
 namespace durer {
 

@@ -72,7 +72,7 @@ def light_strategies():
          lambda b: base + ["--light-sampling", "stratified", "--adaptive-penumbra", "--adaptive-penumbra-level", "1"]),
         # The same, with the sub-grids taken as wholly lit integrated by Lambert's formula.
         ("lights", "stratified+adaptive-penumbra level 1, exact lit", [16, 64],
-         lambda b: base + ["--light-sampling", "stratified", "--adaptive-penumbra-level", "1", "--exact-lit-subgrids"]),
+         lambda b: base + ["--light-sampling", "stratified", "--adaptive-penumbra-level", "1", "--adaptive-penumbra", "--exact-lit-subgrids"]),
     ]
 
 

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "shading/material.h"
+#include "renderer/material.h"
 #include "shading/optics.h"
 
 namespace durer {

@@ -37,26 +37,6 @@ struct SpectralWhittedIntegrator::Lanes {
   }
 };
 
-bool scene_is_dispersive(const Scene& scene) {
-  for (const Material& m : scene.materials)
-    if (m.is_dispersive()) return true;
-  return false;
-}
-
-bool renders_spectrally(const Scene& scene, const RenderSettings& settings) {
-  if (settings.spectral == SpectralMode::On) return true;
-  if (settings.spectral == SpectralMode::Off) return false;
-  return scene_is_dispersive(scene);
-}
-
-std::unique_ptr<Integrator> make_whitted_integrator(const Scene& scene, const Intersector& intersector,
-                                                    const RenderSettings& settings) {
-  const WhittedOptions options = WhittedOptions::from(settings);
-  if (renders_spectrally(scene, settings))
-    return std::make_unique<SpectralWhittedIntegrator>(scene, intersector, options);
-  return std::make_unique<WhittedIntegrator>(scene, intersector, options);
-}
-
 SpectralWhittedIntegrator::SpectralWhittedIntegrator(const Scene& scene, const Intersector& intersector,
                                                      const WhittedOptions& options)
     : scene_(scene), intersector_(intersector), options_(options), rgb_(scene, intersector, options) {}

@@ -40,13 +40,4 @@ class SpectralWhittedIntegrator final : public Integrator {
   WhittedIntegrator rgb_;  // the Phong light at a hit
 };
 
-// Whether a scene needs the spectral integrator: any dielectric with dispersion.
-bool scene_is_dispersive(const Scene& scene);
-// settings.spectral resolved for this scene: auto is on exactly when the scene is dispersive,
-// so a scene pays for spectral sampling only when it uses it.
-bool renders_spectrally(const Scene& scene, const RenderSettings& settings);
-// The Whitted integrator a render uses: spectral or RGB, as renders_spectrally says.
-std::unique_ptr<Integrator> make_whitted_integrator(const Scene& scene, const Intersector& intersector,
-                                                    const RenderSettings& settings);
-
 }  // namespace durer

@@ -9,11 +9,12 @@
 #include "renderer/integrator.h"
 #include "renderer/intersector.h"
 #include "renderer/ray_offset.h"
+#include "renderer/ray_tree.h"
 #include "renderer/render_settings.h"
 #include "renderer/sampling.h"
 #include "renderer/scene.h"
+#include "shading/light_sampling.h"
 #include "shading/medium_stack.h"
-#include "shading/ray_tree.h"
 
 namespace durer {
 

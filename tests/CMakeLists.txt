@@ -8,7 +8,7 @@ set(DURER_TEST_DISCOVERY_TIMEOUT 60 CACHE STRING "Seconds gtest_discover_tests w
 # One executable per suite, named for the concept it tests; each links only what it needs.
 function(durer_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
-  target_link_libraries(${name} PRIVATE durer_io durer_shading durer_renderer GTest::gtest GTest::gtest_main
+  target_link_libraries(${name} PRIVATE durer_assembly durer_io durer_shading durer_renderer GTest::gtest GTest::gtest_main
     nlohmann_json::nlohmann_json fmt::fmt)
   target_compile_definitions(${name} PRIVATE
     DURER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

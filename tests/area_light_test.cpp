@@ -5,12 +5,13 @@
 
 #include <cmath>
 
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/intersector.h"
 #include "renderer/camera.h"
 #include "renderer/sample_loop.h"
 #include "renderer/ray_offset.h"
 #include "renderer/threading.h"
-#include "shading/light.h"
+#include "shading/light_sampling.h"
 #include "shading/whitted_integrator.h"
 #include "tests/test_support.h"
 

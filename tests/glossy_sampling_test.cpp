@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/intersector.h"
 #include "renderer/threading.h"
 #include "shading/whitted_integrator.h"

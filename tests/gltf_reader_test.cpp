@@ -16,6 +16,7 @@
 
 #include "io/oiio_texture.h"
 #include "io/scene_error.h"
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/random.h"
 #include "io/scene_loader.h"
 #include "renderer/intersector.h"

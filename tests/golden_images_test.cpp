@@ -12,14 +12,15 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "apps/render_assembly.h"
 #include "io/image_diff.h"
 #include "io/image_output.h"
 #include "io/scene_loader.h"
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/intersector.h"
+#include "renderer/naive/naive_intersector.h"
 #include "renderer/sample_loop.h"
 #include "renderer/threading.h"
-#include "shading/spectral_whitted_integrator.h"
-#include "shading/whitted_integrator.h"
 #include "tests/test_support.h"
 
 namespace fs = std::filesystem;
@@ -93,10 +94,10 @@ Film render(const Scene& scene, bool naive, Film* sample_variance = nullptr) {
   NaiveOptions naive_options;
   naive_options.sphere_method = NaiveOptions::SphereMethod::Stable;
   const auto intersector = naive ? make_naive_intersector(scene, naive_options) : make_embree_intersector(scene);
-  // RGB, or spectral where the scene disperses, as durer render chooses.
-  const auto integrator = make_whitted_integrator(scene, *intersector, scene.settings);
-  RenderStats stats;
-  return render_image(scene, *intersector, *integrator, scene.settings, stats, {}, sample_variance);
+  // Assembled as every command assembles it (RGB, or spectral where the scene disperses).
+  Render r = render_scene(scene, *intersector, RenderProvenance{}, {}, sample_variance != nullptr);
+  if (sample_variance) *sample_variance = std::move(r.sample_variance);
+  return std::move(r.image);
 }
 
 // Failing scenes, for the index written when the suite ends.

@@ -6,7 +6,9 @@
 #include <cmath>
 #include <random>
 
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/intersector.h"
+#include "renderer/naive/naive_intersector.h"
 #include "renderer/scene.h"
 
 namespace {

@@ -315,8 +315,8 @@ TEST(JsonSceneReader, sampling_choices_are_read_and_sobol_is_for_pixels_only) {
   EXPECT_EQ(contrast.settings.adaptive_penumbra_level, 2);
   EXPECT_TRUE(contrast.settings.exact_lit_subgrids);
   expect_error_at_path(R"({"render": {"exact_lit_subgrids": true}})", "scene.render.exact_lit_subgrids",
-                       "needs \"adaptive_penumbra\": true");
-  expect_error_at_path(R"({"render": {"contrast_gamma": 0}})", "scene.render.contrast_gamma", "must be positive");
+                       "needs adaptive_penumbra");
+  expect_error_at_path(R"({"render": {"contrast_gamma": 0}})", "scene.render.contrast_gamma", "must be a positive number");
   expect_error_at_path(R"({"render": {"adaptive_penumbra_level": 6}})", "scene.render.adaptive_penumbra_level",
                        "must be in [0, 5]");
   expect_error_at_path(R"({"render": {"contrast_metric": "l2"}})", "scene.render.contrast_metric", "unknown value 'l2'");
@@ -331,7 +331,7 @@ TEST(JsonSceneReader, sampling_choices_are_read_and_sobol_is_for_pixels_only) {
 }
 
 TEST(JsonSceneReader, non_positive_resolution_is_an_error_naming_the_path) {
-  expect_error_at_path(R"({"render": {"width": -5, "height": 8}})", "scene.render.width", "resolution must be positive");
+  expect_error_at_path(R"({"render": {"width": -5, "height": 8}})", "scene.render.width", "must be in [1, 65536], got -5");
 }
 
 TEST(JsonSceneReader, integer_beyond_the_range_of_int_is_an_error_not_a_wrapped_value) {

@@ -3,7 +3,9 @@
 // time samples.
 #include <gtest/gtest.h>
 
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/intersector.h"
+#include "renderer/naive/naive_intersector.h"
 #include "renderer/sample_loop.h"
 #include "renderer/threading.h"
 #include "shading/whitted_integrator.h"

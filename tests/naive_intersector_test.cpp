@@ -1,5 +1,6 @@
 // The naive backend against Embree: random rays in random scenes, known-answer cases for
 // each primitive test, and whole SPD renders.
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/naive/naive_intersector.h"
 
 #include <gtest/gtest.h>

@@ -8,6 +8,7 @@
 
 #include "io/nff_reader.h"
 #include "io/spd_generators.h"
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/intersector.h"
 #include "renderer/sample_loop.h"
 #include "renderer/threading.h"

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/intersector.h"
 #include "renderer/scene.h"
 #include "renderer/shapes.h"

@@ -8,11 +8,13 @@
 #include <cstdio>
 
 #include "renderer/camera.h"
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/intersector.h"
 #include "renderer/sample_loop.h"
 #include "renderer/threading.h"
-#include "shading/dispersion.h"
+#include "renderer/dispersion.h"
 #include "shading/optics.h"
+#include "shading/integrators.h"
 #include "shading/spectral_whitted_integrator.h"
 #include "shading/spectrum.h"
 #include "shading/whitted_integrator.h"

@@ -9,6 +9,8 @@
 #include "apps/stability_self_intersection.h"
 #include "apps/stability_sphere_precision.h"
 #include "apps/stability_watertightness.h"
+#include "renderer/embree/embree_intersector.h"
+#include "renderer/naive/naive_intersector.h"
 #include "renderer/threading.h"
 
 namespace durer::stability {

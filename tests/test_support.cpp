@@ -1,3 +1,4 @@
+#include "renderer/embree/embree_intersector.h"
 #include "tests/test_support.h"
 
 #include <sys/wait.h>

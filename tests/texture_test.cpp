@@ -1,4 +1,4 @@
-// Textures (io/oiio_texture.h) and textured materials (shading/material.h): orientation,
+// Textures (io/oiio_texture.h) and textured materials (renderer/material.h): orientation,
 // wrap modes, sRGB decoding, and the per-hit glTF metallic-roughness mapping.
 #include "io/oiio_texture.h"
 
@@ -7,7 +7,7 @@
 #include <cmath>
 #include <string>
 
-#include "shading/material.h"
+#include "renderer/material.h"
 
 namespace {
 

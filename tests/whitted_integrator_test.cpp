@@ -5,6 +5,7 @@
 #include <functional>
 
 #include "renderer/camera.h"
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/intersector.h"
 #include "renderer/threading.h"
 #include "shading/whitted_integrator.h"

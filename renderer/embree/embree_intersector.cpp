@@ -12,6 +12,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/embree/embree_scene.h"
 #include "renderer/intersector.h"
 #include "renderer/scene.h"

@@ -1,3 +1,4 @@
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/embree/embree_replay.h"
 
 #include <embree3/rtcore.h>

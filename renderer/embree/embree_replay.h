@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <string>
 
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/intersector.h"
 #include "renderer/recording_intersector.h"
 

@@ -9,6 +9,7 @@
 #include <deque>
 #include <vector>
 
+#include "renderer/embree/embree_intersector.h"
 #include "renderer/intersector.h"
 #include "renderer/watertight_triangle.h"
 

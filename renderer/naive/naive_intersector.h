@@ -1,13 +1,25 @@
 // The naive backend: every ray tested against every primitive, with no acceleration
 // structure. It is the reference the Embree backend is checked against, and the place to
-// compare ray/primitive formulations side by side. Build it with make_naive_intersector()
-// (renderer/intersector.h); the per-primitive tests are declared here so they can be tested.
+// compare ray/primitive formulations side by side. Build it with make_naive_intersector();
+// the per-primitive tests are declared here so they can be tested.
 #pragma once
 
 #include "renderer/intersector.h"
 #include "renderer/scene.h"
 
 namespace durer {
+
+struct NaiveOptions {
+  // Which ray/sphere formulation the naive backend uses (renderer/naive/naive_intersector.h):
+  // the geometric one with early outs, the textbook b^2 - 4ac quadratic, or durer's stable
+  // intersect_sphere (the one the Embree backend uses).
+  enum class SphereMethod { Geometric, Algebraic, Stable };
+  SphereMethod sphere_method = SphereMethod::Geometric;
+};
+
+// Brute force over every primitive, no acceleration structure: the reference backend. The
+// scene must outlive the intersector.
+std::unique_ptr<Intersector> make_naive_intersector(const Scene& scene, const NaiveOptions& options = {});
 
 // Möller and Trumbore, "Fast, Minimum Storage Ray/Triangle Intersection", JGT 2(1), 1997,
 // without back-face culling. On a hit in (t_min, t_max) sets t and the barycentrics (u, v)

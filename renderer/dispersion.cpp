@@ -1,4 +1,4 @@
-#include "shading/dispersion.h"
+#include "renderer/dispersion.h"
 
 #include <algorithm>
 #include <cmath>

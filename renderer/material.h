@@ -7,8 +7,8 @@
 #include <string>
 
 #include "renderer/vector.h"
-#include "shading/dispersion.h"
-#include "shading/texture.h"
+#include "renderer/dispersion.h"
+#include "renderer/texture.h"
 
 namespace durer {
 

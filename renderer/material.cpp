@@ -1,4 +1,4 @@
-#include "shading/material.h"
+#include "renderer/material.h"
 
 #include <algorithm>
 

@@ -1,0 +1,141 @@
+#include "apps/render_assembly.h"
+
+#include <fstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "renderer/camera.h"
+#include "renderer/naive/naive_intersector.h"
+#include "renderer/threading.h"
+#include "shading/integrators.h"
+
+namespace durer {
+
+namespace {
+constexpr const char* kVersion = kDurerVersion;
+}
+
+std::unique_ptr<Intersector> make_backend(const Scene& scene, const BackendChoice& choice) {
+  if (choice.backend == "naive") {
+    NaiveOptions options;
+    if (choice.sphere_method == "algebraic") options.sphere_method = NaiveOptions::SphereMethod::Algebraic;
+    if (choice.sphere_method == "stable") options.sphere_method = NaiveOptions::SphereMethod::Stable;
+    return make_naive_intersector(scene, options);
+  }
+  if (choice.backend != "embree") throw std::invalid_argument("unknown backend '" + choice.backend + "' (embree, naive)");
+  if (!choice.sphere_method.empty()) spdlog::warn("--sphere-method applies to --accel naive only; ignored");
+  EmbreeOptions options;
+  if (choice.bvh_compact == "on") options.compact = EmbreeOptions::Compact::On;
+  if (choice.bvh_compact == "off") options.compact = EmbreeOptions::Compact::Off;
+  if (choice.bvh_quality == "low") options.build_quality = EmbreeOptions::BuildQuality::Low;
+  if (choice.bvh_quality == "medium") options.build_quality = EmbreeOptions::BuildQuality::Medium;
+  if (choice.bvh_quality == "high") options.build_quality = EmbreeOptions::BuildQuality::High;
+  options.watertight_triangles = choice.triangles == "watertight";
+  options.build_stats = choice.build_stats;
+  return make_embree_intersector(scene, options);
+}
+
+std::string scene_file_hash(const std::string& path) {
+  uint64_t h = 1469598103934665603ull;
+  auto feed = [&](const char* data, size_t n) {
+    for (size_t i = 0; i < n; ++i) h = (h ^ uint8_t(data[i])) * 1099511628211ull;
+  };
+  if (path.empty()) {
+    const std::string tag = std::string("default-scene-") + kVersion;
+    feed(tag.data(), tag.size());
+  } else {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return "";
+    char buffer[1 << 16];
+    while (in.read(buffer, sizeof buffer) || in.gcount() > 0) feed(buffer, size_t(in.gcount()));
+  }
+  return fmt::format("{:016x}", h);
+}
+
+ImageMetadata render_metadata(const RenderSettings& s, const Intersector& backend, const RenderStats& stats,
+                              const RenderProvenance& provenance, bool spectral) {
+  ImageMetadata meta;
+  auto& m = meta.strings;
+  m["durer:version"] = kVersion;
+  m["durer:scene"] = provenance.scene;
+  m["durer:scene_hash"] = provenance.scene_hash;
+  if (!provenance.job.empty()) m["durer:job"] = provenance.job;
+  if (!provenance.job_hash.empty()) m["durer:job_hash"] = provenance.job_hash;
+  if (!provenance.frame.empty()) m["durer:frame"] = provenance.frame;
+  m["durer:integrator"] = integrator_name(s.integrator);
+  m["durer:spp"] = std::to_string(s.samples_per_pixel);
+  m["durer:seed"] = std::to_string(s.seed);
+  m["durer:max_depth"] = std::to_string(s.max_depth);
+  m["durer:min_contribution"] = fmt::format("{}", s.min_contribution);
+  m["durer:accel"] = backend.name();
+  m["durer:render_time_s"] = fmt::format("{:.3f}", stats.seconds);
+  m["durer:render_cpu_s"] = fmt::format("{:.3f}", stats.cpu_seconds);
+  m["durer:threads"] = std::to_string(provenance.threads);
+  m["durer:pixel_sampling"] = pixel_sampling_name(s.pixel_sampling);
+  m["durer:pixel_pattern"] = sample_pattern_name(s.pixel_pattern);
+  if (s.pixel_sampling == PixelSampling::AdaptiveVariance)
+    m["durer:variance_criterion"] = fmt::format("{} {}", variance_criterion_name(s.variance_criterion), s.variance_threshold);
+  if (s.pixel_sampling == PixelSampling::AdaptiveContrast)
+    m["durer:contrast"] = fmt::format("{} {} depth {} gamma {}", contrast_metric_name(s.contrast_metric),
+                                      s.contrast_threshold, s.contrast_max_depth, s.contrast_gamma);
+  m["durer:light_sampling"] = sample_pattern_name(s.light_pattern);
+  m["durer:adaptive_penumbra"] =
+      s.adaptive_penumbra
+          ? fmt::format("on, level {}{}", s.adaptive_penumbra_level, s.exact_lit_subgrids ? ", exact lit sub-grids" : "")
+          : "off";
+  if (s.light_samples > 0) m["durer:light_samples"] = std::to_string(s.light_samples);
+  m["durer:filter"] = reconstruction_filter_name(s.filter);
+  if (s.crop.active())
+    m["durer:crop"] = fmt::format("{},{},{},{} of {}x{}", s.crop.x, s.crop.y, s.crop.width, s.crop.height, s.width, s.height);
+  m["durer:spectral"] = spectral ? "on" : "off";
+  return meta;
+}
+
+Render render_scene(const Scene& scene, const RenderSettings& settings, const Intersector& backend,
+                    const RenderProvenance& provenance, const ProgressCallback& progress, bool with_sample_variance) {
+  validate_render_settings(settings);
+  const std::unique_ptr<Integrator> integrator = make_integrator(scene, backend, settings);
+  Render r;
+  r.spectral = renders_spectrally(scene, settings);
+  r.image = render_image(scene, backend, *integrator, settings, r.stats, progress,
+                         with_sample_variance ? &r.sample_variance : nullptr);
+  r.metadata = render_metadata(settings, backend, r.stats, provenance, r.spectral);
+  return r;
+}
+
+TracedSample trace_pixel_sample(const Scene& scene, const Intersector& backend, int px, int py, int sample,
+                                RayTreeNode& tree) {
+  const RenderSettings& s = scene.settings;
+  validate_render_settings(s);
+  if (px < 0 || py < 0 || px >= s.width || py >= s.height)
+    throw std::invalid_argument(fmt::format("pixel ({}, {}) is outside the {}x{} image", px, py, s.width, s.height));
+  if (sample < 0 || sample >= s.samples_per_pixel)
+    throw std::invalid_argument(fmt::format("--sample must be in [0, {})", s.samples_per_pixel));
+  if (s.pixel_sampling != PixelSampling::Uniform)
+    spdlog::warn("durer trace follows the uniform sample loop's sample {}; {} sampling places its samples otherwise",
+                 sample, pixel_sampling_name(s.pixel_sampling));
+  const std::unique_ptr<Integrator> integrator = make_integrator(scene, backend, s);
+  const Camera camera(scene.camera, s.width, s.height);
+  // The stream and the camera sample the uniform sample loop uses for this pixel and sample.
+  SampleContext context;
+  context.rng = Pcg32::for_sample(s.seed, uint64_t(py) * uint64_t(s.width) + uint64_t(px), uint64_t(sample));
+  const CameraSample c = uniform_camera_sample(s, px, py, sample, s.samples_per_pixel, scene.has_motion(), context.rng);
+  Ray ray;
+  if (!camera.generate_ray(c.film_x, c.film_y, c.lens_u, c.lens_v, ray))
+    throw std::invalid_argument(fmt::format("pixel ({}, {}) lies outside the camera's image circle", px, py));
+  ray.time = c.time;
+  context.time = c.time;
+  context.counters.primary = 1;
+  TracedSample out;
+  tree.kind = RayKind::Primary;
+  // Deep recursion needs the tracing threads' large stack, as the render's own samples do.
+  run_on_tracing_stack([&] { out.radiance = integrator->radiance_with_tree(ray, context, tree); });
+  out.film_x = c.film_x;
+  out.film_y = c.film_y;
+  out.rays = context.counters;
+  return out;
+}
+
+}  // namespace durer

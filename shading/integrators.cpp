@@ -1,0 +1,33 @@
+#include "shading/integrators.h"
+
+#include "shading/spectral_whitted_integrator.h"
+#include "shading/whitted_integrator.h"
+
+namespace durer {
+
+bool scene_is_dispersive(const Scene& scene) {
+  for (const Material& m : scene.materials)
+    if (m.is_dispersive()) return true;
+  return false;
+}
+
+bool renders_spectrally(const Scene& scene, const RenderSettings& settings) {
+  if (settings.spectral == SpectralMode::On) return true;
+  if (settings.spectral == SpectralMode::Off) return false;
+  return scene_is_dispersive(scene);
+}
+
+std::unique_ptr<Integrator> make_integrator(const Scene& scene, const Intersector& intersector,
+                                            const RenderSettings& settings) {
+  switch (settings.integrator) {
+    case IntegratorKind::Whitted: {
+      const WhittedOptions options = WhittedOptions::from(settings);
+      if (renders_spectrally(scene, settings))
+        return std::make_unique<SpectralWhittedIntegrator>(scene, intersector, options);
+      return std::make_unique<WhittedIntegrator>(scene, intersector, options);
+    }
+  }
+  throw SettingError("integrator", "unknown integrator");
+}
+
+}  // namespace durer
