@@ -1,7 +1,6 @@
 add_library(durer_shading STATIC
   area_light.cpp
   integrators.cpp
-  spectral_whitted_integrator.cpp
   spectrum.cpp
   whitted_integrator.cpp
 )

@@ -1,6 +1,5 @@
 #include "shading/integrators.h"
 
-#include "shading/spectral_whitted_integrator.h"
 #include "shading/whitted_integrator.h"
 
 namespace durer {

@@ -39,6 +39,10 @@ struct SampledSpectrum {
 inline SampledSpectrum operator*(SampledSpectrum a, const SampledSpectrum& b) { return a *= b; }
 inline SampledSpectrum operator*(SampledSpectrum a, float s) { return a *= s; }
 inline SampledSpectrum operator+(SampledSpectrum a, const SampledSpectrum& b) { return a += b; }
+inline SampledSpectrum operator/(SampledSpectrum a, float s) {
+  for (float& x : a.v) x /= s;
+  return a;
+}
 
 // The sample's wavelengths, lane 0 the hero. Each lane alone is uniformly distributed over
 // [kLambdaMin, kLambdaMax), so every lane's pdf is 1 / (range).

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <stdexcept>
 #include <type_traits>
 
 #include "renderer/ray_offset.h"
@@ -11,20 +12,21 @@
 
 namespace durer {
 
-WhittedIntegrator::WhittedIntegrator(const Scene& scene, const Intersector& intersector, const WhittedOptions& options)
+WhittedDirectLighting::WhittedDirectLighting(const Scene& scene, const Intersector& intersector,
+                                             const WhittedOptions& options)
     : scene_(scene), intersector_(intersector), options_(options) {
   for (const Material& m : scene.materials) has_holes_ |= m.has_holes();
   for (const AreaLight& light : scene.area_lights) light_samplers_.emplace_back(light);
 }
 
-bool WhittedIntegrator::passes_through(const Material& m, const Hit& hit, SampleContext& context) {
+bool WhittedDirectLighting::passes_through(const Material& m, const Hit& hit, SampleContext& context) {
   if (!m.has_holes()) return false;
   const float c = m.coverage(hit.tex_s, hit.tex_t);
   if (c >= 1.0f) return false;
   return c <= 0.0f || context.rng.next_float() >= c;
 }
 
-bool WhittedIntegrator::shadow_blocked(const Ray& ray, SampleContext& context) const {
+bool WhittedDirectLighting::shadow_blocked(const Ray& ray, SampleContext& context) const {
   if (!has_holes_) return intersector_.occluded(ray);
   Ray shadow = ray;
   // Towards a point (t_max finite) or along a direction without end (directional lights).
@@ -41,18 +43,8 @@ bool WhittedIntegrator::shadow_blocked(const Ray& ray, SampleContext& context) c
   return true;
 }
 
-Rgb WhittedIntegrator::radiance(const Ray& camera_ray, SampleContext& context) const {
-  return trace(camera_ray, 0, Rgb(1.0f), MediumStack{}, context, nullptr);
-}
-
-Rgb WhittedIntegrator::radiance_from_first_hit(const Ray& camera_ray, const Hit* hit, SampleContext& context) const {
-  return shade(camera_ray, hit, 0, Rgb(1.0f), MediumStack{}, context, nullptr);
-}
-
-void WhittedIntegrator::radiance_from_first_hits(const Ray* camera_rays, const Hit* hits, const bool* found,
-                                                 const bool* active, int count, SampleContext* contexts,
-                                                 Rgb* out) const {
-  PointShadows traced[Intersector::kPacketSize];
+void WhittedDirectLighting::trace_point_shadow_packets(const Ray* camera_rays, const Hit* hits, const bool* found,
+                                                       const bool* active, int count, PointShadows* traced) const {
   // Surfaces with holes need every shadow ray traced closest-hit (shadow_blocked): those go
   // one by one.
   if (!has_holes_ && scene_.point_lights.size() <= kMaxPacketLights) {
@@ -88,25 +80,16 @@ void WhittedIntegrator::radiance_from_first_hits(const Ray* camera_rays, const H
       }
     }
   }
-  for (int i = 0; i < count; ++i)
-    out[i] = active[i] ? shade(camera_rays[i], found[i] ? &hits[i] : nullptr, 0, Rgb(1.0f), MediumStack{}, contexts[i],
-                               nullptr, 0, &traced[i])
-                       : Rgb(0.0f);
 }
 
-Rgb WhittedIntegrator::radiance_with_tree(const Ray& camera_ray, SampleContext& context, RayTreeNode& tree) const {
-  tree.kind = RayKind::Primary;
-  return trace(camera_ray, 0, Rgb(1.0f), MediumStack{}, context, &tree);
-}
-
-Rgb WhittedIntegrator::surface_lighting(const Hit& hit, const Material& m, const Vec3& n, const Vec3& to_viewer,
+Rgb WhittedDirectLighting::surface_lighting(const Hit& hit, const Material& m, const Vec3& n, const Vec3& to_viewer,
                                         float time, SampleContext& context) const {
   Rgb result = direct_lighting(hit, m, n, to_viewer, time, context, nullptr);
   if (!scene_.area_lights.empty()) result += area_lighting(hit, m, n, to_viewer, time, context, nullptr);
   return result;
 }
 
-bool WhittedIntegrator::point_shadow_ray(const PointLight& light, const Hit& hit, const Vec3& n,
+bool WhittedDirectLighting::point_shadow_ray(const PointLight& light, const Hit& hit, const Vec3& n,
                                          const Vec3& viewer_side, float time, Ray& shadow, float& spot) const {
   // Lights on the far side of the surface (as the viewer sees it) cannot light this side.
   const Vec3 to_light = light.directional ? -light.direction : light.position - hit.point;
@@ -121,7 +104,7 @@ bool WhittedIntegrator::point_shadow_ray(const PointLight& light, const Hit& hit
   return true;
 }
 
-Rgb WhittedIntegrator::direct_lighting(const Hit& hit, const Material& m, const Vec3& n, const Vec3& to_viewer,
+Rgb WhittedDirectLighting::direct_lighting(const Hit& hit, const Material& m, const Vec3& n, const Vec3& to_viewer,
                                        float time, SampleContext& context, RayTreeNode* node,
                                        const PointShadows* traced) const {
   Rgb sum(0.0f);
@@ -163,7 +146,7 @@ Rgb WhittedIntegrator::direct_lighting(const Hit& hit, const Material& m, const 
   return sum;
 }
 
-Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Vec3& n, const Vec3& to_viewer,
+Rgb WhittedDirectLighting::area_lighting(const Hit& hit, const Material& m, const Vec3& n, const Vec3& to_viewer,
                                      float time, SampleContext& context, RayTreeNode* node) const {
   Rgb sum(0.0f);
   if (m.kd <= 0 && m.ks <= 0) return sum;
@@ -388,11 +371,69 @@ Rgb WhittedIntegrator::area_lighting(const Hit& hit, const Material& m, const Ve
   return sum;
 }
 
-Rgb WhittedIntegrator::trace_lobe(const Hit& hit, float time, const Vec3& axis, float exponent, const Vec3& side,
-                                  int count, const Rgb& branch, const MediumStack& media, RayKind kind, int depth,
-                                  SampleContext& context, RayTreeNode* node) const {
+
+// ---------------------------------------------------------------------------------------
+// The recursion, once for RGB and once at sampled wavelengths.
+
+template <typename Lanes>
+Rgb BasicWhittedIntegrator<Lanes>::radiance(const Ray& camera_ray, SampleContext& context) const {
+  const Lanes lanes = Lanes::for_sample(context);
+  return lanes.to_rgb(trace(camera_ray, 0, Lanes::uniform(1.0f), lanes, MediumStack{}, context, nullptr));
+}
+
+template <typename Lanes>
+Rgb BasicWhittedIntegrator<Lanes>::radiance_from_first_hit(const Ray& camera_ray, const Hit* hit,
+                                                           SampleContext& context) const {
+  const Lanes lanes = Lanes::for_sample(context);
+  return lanes.to_rgb(shade(camera_ray, hit, 0, Lanes::uniform(1.0f), lanes, MediumStack{}, context, nullptr));
+}
+
+template <typename Lanes>
+void BasicWhittedIntegrator<Lanes>::radiance_from_first_hits(const Ray* camera_rays, const Hit* hits,
+                                                             const bool* found, const bool* active, int count,
+                                                             SampleContext* contexts, Rgb* out) const {
+  PointShadows traced[Intersector::kPacketSize];
+  trace_point_shadow_packets(camera_rays, hits, found, active, count, traced);
+  for (int i = 0; i < count; ++i) {
+    if (!active[i]) {
+      out[i] = Rgb(0.0f);
+      continue;
+    }
+    // The shadow packets drew nothing from the streams: each lane's wavelengths come first,
+    // as in radiance().
+    const Lanes lanes = Lanes::for_sample(contexts[i]);
+    out[i] = lanes.to_rgb(shade(camera_rays[i], found[i] ? &hits[i] : nullptr, 0, Lanes::uniform(1.0f), lanes,
+                                MediumStack{}, contexts[i], nullptr, 0, &traced[i]));
+  }
+}
+
+template <typename Lanes>
+Rgb BasicWhittedIntegrator<Lanes>::radiance_with_tree(const Ray& camera_ray, SampleContext& context,
+                                                      RayTreeNode& tree) const {
+  tree.kind = RayKind::Primary;
+  const Lanes lanes = Lanes::for_sample(context);
+  return lanes.to_rgb(trace(camera_ray, 0, Lanes::uniform(1.0f), lanes, MediumStack{}, context, &tree));
+}
+
+template <typename Lanes>
+SampledSpectrum BasicWhittedIntegrator<Lanes>::spectral_radiance(const Ray& camera_ray,
+                                                                 const SampledWavelengths& wavelengths,
+                                                                 SampleContext& context) const {
+  if constexpr (Lanes::kSpectral) {
+    const Lanes lanes(wavelengths);
+    return trace(camera_ray, 0, Lanes::uniform(1.0f), lanes, MediumStack{}, context, nullptr);
+  } else {
+    throw std::logic_error("spectral_radiance needs the spectral integrator");
+  }
+}
+
+template <typename Lanes>
+auto BasicWhittedIntegrator<Lanes>::trace_lobe(const Hit& hit, float time, const Vec3& axis, float exponent,
+                                               const Vec3& side, int count, const Spectrum& branch, const Lanes& lanes,
+                                               const MediumStack& media, RayKind kind, int depth,
+                                               SampleContext& context, RayTreeNode* node) const -> Spectrum {
   const Frame lobe = Frame::from_normal(axis);
-  Rgb sum(0.0f);
+  Spectrum sum = Lanes::uniform(0.0f);
   for (int i = 0; i < count; ++i) {
     float u1, u2;
     pattern_sample(SamplePattern::Stratified, i, count, context.rng, u1, u2);
@@ -400,64 +441,72 @@ Rgb WhittedIntegrator::trace_lobe(const Hit& hit, float time, const Vec3& axis, 
     if (dot(w, side) <= 0) continue;
     ++context.counters.secondary;
     RayTreeNode* child = node ? node->add_child(kind) : nullptr;
-    sum += trace(spawn_ray(hit, w, time, options_.ray_offset), depth + 1, branch, media, context, child);
+    sum += trace(spawn_ray(hit, w, time, options_.ray_offset), depth + 1, branch, lanes, media, context, child);
   }
   return sum / float(count);
 }
 
-Rgb WhittedIntegrator::trace(const Ray& ray, int depth, const Rgb& weight, const MediumStack& media,
-                             SampleContext& context, RayTreeNode* node, int holes) const {
+template <typename Lanes>
+auto BasicWhittedIntegrator<Lanes>::trace(const Ray& ray, int depth, const Spectrum& weight, const Lanes& lanes,
+                                          const MediumStack& media, SampleContext& context, RayTreeNode* node,
+                                          int holes) const -> Spectrum {
   Hit hit;
   const bool found = intersector_.intersect(ray, hit);
-  return shade(ray, found ? &hit : nullptr, depth, weight, media, context, node, holes);
+  return shade(ray, found ? &hit : nullptr, depth, weight, lanes, media, context, node, holes);
 }
 
-Rgb WhittedIntegrator::shade(const Ray& ray, const Hit* found, int depth, const Rgb& weight_in,
-                             const MediumStack& media, SampleContext& context, RayTreeNode* node, int holes,
-                             const PointShadows* traced) const {
+template <typename Lanes>
+auto BasicWhittedIntegrator<Lanes>::shade(const Ray& ray, const Hit* found, int depth, const Spectrum& weight_in,
+                                          const Lanes& lanes, const MediumStack& media, SampleContext& context,
+                                          RayTreeNode* node, int holes, const PointShadows* traced) const
+    -> Spectrum {
   // Beer–Lambert: inside an absorbing dielectric the radiance arriving along this segment is
-  // attenuated by e^(−σ s), s the geometric length travelled (infinite on a miss).
-  Rgb attenuation(1.0f);
+  // attenuated by e^(−σ s), s the geometric length travelled (infinite on a miss); at sampled
+  // wavelengths σ(λ) comes from the RGB σ by the reflectance upsampling.
+  Spectrum attenuation = Lanes::uniform(1.0f);
   if (!media.empty()) {
-    const Rgb& sigma = scene_.materials[media.innermost()].absorption;
-    if (sigma != Rgb(0.0f)) {
-      if (found) {
-        const float s = found->t * length(ray.direction);
-        attenuation = {std::exp(-sigma.x * s), std::exp(-sigma.y * s), std::exp(-sigma.z * s)};
-      } else {
-        attenuation = {sigma.x > 0 ? 0.0f : 1.0f, sigma.y > 0 ? 0.0f : 1.0f, sigma.z > 0 ? 0.0f : 1.0f};
-      }
+    const Rgb& sigma_rgb = scene_.materials[media.innermost()].absorption;
+    if (sigma_rgb != Rgb(0.0f)) {
+      const float s = found ? found->t * length(ray.direction) : INFINITY;
+      attenuation = Lanes::map(lanes.reflectance(sigma_rgb), [s](float sigma) {
+        sigma = std::max(0.0f, sigma);
+        return sigma > 0 ? std::exp(-sigma * s) : 1.0f;
+      });
     }
   }
-  const Rgb weight = weight_in * attenuation;
+  const Spectrum weight = weight_in * attenuation;
   if (node) {
     node->origin = ray.origin;
     node->direction = ray.direction;
-    node->weight = weight;
+    node->weight = lanes.weight_to_rgb(weight);
   }
   if (!found) {
-    if (node) node->radiance = scene_.background * attenuation;
-    return scene_.background * attenuation;
+    const Spectrum background = lanes.illuminant(scene_.background) * attenuation;
+    if (node) node->radiance = lanes.to_rgb(background);
+    return background;
   }
   const Hit& hit = *found;
   const Material& stored = scene_.materials[hit.material];
   if (holes < kMaxHolePasses && passes_through(stored, hit, context)) {
     // A hole: the ray goes on unbent, and the absorption of the segment so far still applies.
     const Ray onward = spawn_ray(hit, ray.direction, ray.time, options_.ray_offset);
-    return attenuation * trace(onward, depth, weight, media, context, node, holes + 1);
+    return attenuation * trace(onward, depth, weight, lanes, media, context, node, holes + 1);
   }
   if (stored.textured()) {
     // Only textured hits build a material of their own: an untextured one (the common case)
     // is shaded from the scene's record without constructing or copying anything.
     const Material textured = stored.at(hit.tex_s, hit.tex_t);
-    return shade_surface(ray, hit, textured, depth, weight, attenuation, media, context, node, traced);
+    return shade_surface(ray, hit, textured, depth, weight, attenuation, lanes, media, context, node, traced);
   }
-  return shade_surface(ray, hit, stored, depth, weight, attenuation, media, context, node, traced);
+  return shade_surface(ray, hit, stored, depth, weight, attenuation, lanes, media, context, node, traced);
 }
 
-Rgb WhittedIntegrator::shade_surface(const Ray& ray, const Hit& hit, const Material& m, int depth, const Rgb& weight,
-                                     const Rgb& attenuation, const MediumStack& media, SampleContext& context,
-                                     RayTreeNode* node, const PointShadows* traced) const {
+template <typename Lanes>
+auto BasicWhittedIntegrator<Lanes>::shade_surface(const Ray& ray, const Hit& hit, const Material& m, int depth,
+                                                  const Spectrum& weight, const Spectrum& attenuation,
+                                                  const Lanes& lanes, const MediumStack& media,
+                                                  SampleContext& context, RayTreeNode* node,
+                                                  const PointShadows* traced) const -> Spectrum {
   const Vec3 d = normalize(ray.direction);
   const Vec3 to_viewer = -d;
   bool entering;
@@ -471,62 +520,94 @@ Rgb WhittedIntegrator::shade_surface(const Ray& ray, const Hit& hit, const Mater
     node->material = hit.material;
   }
 
-  Rgb result = direct_lighting(hit, m, n, to_viewer, ray.time, context, node, traced);
-  if (!scene_.area_lights.empty()) result += area_lighting(hit, m, n, to_viewer, ray.time, context, node);
-  if (m.emission != Rgb(0.0f) && (entering || m.two_sided_emission)) result += m.emission;
+  // The lights' colours are RGB: the local light is summed in RGB and turned into a spectrum
+  // once.
+  Rgb local = direct_lighting(hit, m, n, to_viewer, ray.time, context, node, traced);
+  if (!scene_.area_lights.empty()) local += area_lighting(hit, m, n, to_viewer, ray.time, context, node);
+  if (m.emission != Rgb(0.0f) && (entering || m.two_sided_emission)) local += m.emission;
+  Spectrum result = local == Rgb(0.0f) ? Lanes::uniform(0.0f) : lanes.illuminant(local);
 
   if (depth < options_.max_depth) {
     const float cos_i = dot(to_viewer, n);
     // NFF's T is the weight of a smooth dielectric: Fresnel splits it into reflection and
     // refraction, and total internal reflection sends all of it to the mirror direction.
-    float fresnel = 0.0f;
+    // At sampled wavelengths a dispersive interface has a Fresnel term per wavelength, and
+    // the refracted ray follows the hero's direction only (`splits`).
+    Spectrum fresnel = Lanes::uniform(0.0f);
+    float hero_fresnel = 0.0f;
     Vec3 transmitted;
     bool can_refract = false;
+    bool splits = false;
     if (m.is_dielectric()) {
       // The medium on the other side is the one the ray is in (entering) or returns to
       // (leaving): air unless this glass is nested inside another. A thin wall has the
       // same medium on both sides and lets the ray through undeviated.
       const MediumStack beyond = media.left(hit.material);
-      const float here = media.empty() ? 1.0f : scene_.materials[media.innermost()].ior;
-      if (m.thin_walled) {
-        fresnel = fresnel_dielectric(cos_i, here, m.ior);
-        can_refract = fresnel < 1.0f;
-        transmitted = d;
-      } else {
-        const float outside = entering ? here : (beyond.empty() ? 1.0f : scene_.materials[beyond.innermost()].ior);
-        const float eta_i = entering ? outside : m.ior, eta_t = entering ? m.ior : outside;
-        fresnel = fresnel_dielectric(cos_i, eta_i, eta_t);
-        can_refract = fresnel < 1.0f && refract(d, n, eta_i / eta_t, transmitted);
+      const Material* here = media.empty() ? nullptr : &scene_.materials[media.innermost()];
+      const Material* outside = entering ? here : (beyond.empty() ? nullptr : &scene_.materials[beyond.innermost()]);
+      const Material* other = m.thin_walled ? here : outside;
+      const bool lane_dependent = Lanes::kSpectral && (m.is_dispersive() || (outside && outside->is_dispersive()));
+      splits = lane_dependent && !lanes.hero_only && !m.thin_walled;
+      float f[Lanes::kIorLanes];
+      for (int i = 0; i < Lanes::kIorLanes; ++i) {
+        if (i > 0 && !lane_dependent) {
+          f[i] = f[0];
+          continue;
+        }
+        const float n_out = other ? lanes.ior(*other, i) : 1.0f, n_in = lanes.ior(m, i);
+        const float eta_i = entering || m.thin_walled ? n_out : n_in;
+        const float eta_t = entering || m.thin_walled ? n_in : n_out;
+        f[i] = fresnel_dielectric(cos_i, eta_i, eta_t);
+        if (i == 0) {
+          if (m.thin_walled) {
+            can_refract = f[0] < 1.0f;
+            transmitted = d;
+          } else {
+            can_refract = f[0] < 1.0f && refract(d, n, eta_i / eta_t, transmitted);
+          }
+          if (!can_refract) f[0] = 1.0f;
+          hero_fresnel = f[0];
+        }
       }
-      if (!can_refract) fresnel = 1.0f;
+      fresnel = Lanes::from_lanes(f);
     }
     const Vec3 mirror = reflect(d, n);
     if (m.glossy_exponent > 0 && m.ks > 0) {
       // Glossy: the Ks part of the mirror spread over a cos^n lobe around the mirror
       // direction; its estimate is Ks times the mean radiance of rays drawn from the lobe
       // (directions below the surface carry nothing). The dielectric part stays a mirror.
-      const Rgb gloss_weight = m.specular_color * m.ks;
+      const Spectrum gloss_weight = lanes.reflectance(m.specular_color) * m.ks;
       const int count = depth == 0 ? std::max(1, m.glossy_samples) : 1;
-      const Rgb branch = weight * gloss_weight / float(count);
-      if (max_component(weight * gloss_weight) > options_.min_contribution) {
+      const Spectrum branch = weight * gloss_weight / float(count);
+      if (Lanes::max_value(weight * gloss_weight) > options_.min_contribution) {
         const Vec3 outward = entering ? hit.geometric_normal : -hit.geometric_normal;
-        result += gloss_weight * trace_lobe(hit, ray.time, mirror, m.glossy_exponent, outward, count, branch, media,
-                                            RayKind::Reflection, depth, context, node);
+        result += gloss_weight * trace_lobe(hit, ray.time, mirror, m.glossy_exponent, outward, count, branch, lanes,
+                                            media, RayKind::Reflection, depth, context, node);
       }
     }
-    const Rgb reflect_weight =
-        (m.glossy_exponent > 0 ? Rgb(0.0f) : m.specular_color * m.ks) + Rgb(m.transmittance * fresnel);
-    const Rgb branch_r = weight * reflect_weight;
-    if (max_component(branch_r) > options_.min_contribution) {
+    Spectrum reflect_weight = fresnel * m.transmittance;
+    if (m.glossy_exponent <= 0) reflect_weight = lanes.reflectance(m.specular_color) * m.ks + reflect_weight;
+    const Spectrum branch_r = weight * reflect_weight;
+    if (Lanes::max_value(branch_r) > options_.min_contribution) {
       const Ray reflected = spawn_ray(hit, mirror, ray.time, options_.ray_offset);
       ++context.counters.secondary;
       RayTreeNode* child = node ? node->add_child(RayKind::Reflection) : nullptr;
-      result += reflect_weight * trace(reflected, depth + 1, branch_r, media, context, child);
+      result += reflect_weight * trace(reflected, depth + 1, branch_r, lanes, media, context, child);
     }
     if (can_refract) {
-      const Rgb transmit_weight = m.transmission_color * (m.transmittance * (1.0f - fresnel));
-      const Rgb branch_t = weight * transmit_weight;
-      if (max_component(branch_t) > options_.min_contribution) {
+      Spectrum transmit_weight;
+      if (splits) {
+        float t[Lanes::kIorLanes] = {};
+        t[0] = float(Lanes::kIorLanes) * m.transmittance * (1.0f - hero_fresnel);
+        transmit_weight = Lanes::from_lanes(t);
+      } else {
+        transmit_weight = Lanes::map(fresnel, [&m](float f) { return m.transmittance * (1.0f - f); });
+      }
+      transmit_weight = lanes.reflectance(m.transmission_color) * transmit_weight;
+      const Spectrum branch_t = weight * transmit_weight;
+      if (Lanes::max_value(branch_t) > options_.min_contribution) {
+        Lanes beyond_lanes = lanes;
+        beyond_lanes.hero_only = lanes.hero_only || splits;
         const MediumStack inside =
             m.thin_walled ? media : (entering ? media.entered(hit.material) : media.left(hit.material));
         const Vec3 ideal = normalize(transmitted);
@@ -537,20 +618,23 @@ Rgb WhittedIntegrator::shade_surface(const Ray& ray, const Hit& hit, const Mater
           const int count = depth == 0 ? std::max(1, m.glossy_samples) : 1;
           const Vec3 beyond_side = entering ? -hit.geometric_normal : hit.geometric_normal;
           result += transmit_weight * trace_lobe(hit, ray.time, ideal, m.transmission_glossy_exponent, beyond_side,
-                                                 count, branch_t / float(count), inside, RayKind::Refraction, depth,
-                                                 context, node);
+                                                 count, branch_t / float(count), beyond_lanes, inside,
+                                                 RayKind::Refraction, depth, context, node);
         } else {
           const Ray refracted = spawn_ray(hit, ideal, ray.time, options_.ray_offset);
           ++context.counters.secondary;
           RayTreeNode* child = node ? node->add_child(RayKind::Refraction) : nullptr;
-          result += transmit_weight * trace(refracted, depth + 1, branch_t, inside, context, child);
+          result += transmit_weight * trace(refracted, depth + 1, branch_t, beyond_lanes, inside, context, child);
         }
       }
     }
   }
   result = result * attenuation;
-  if (node) node->radiance = result;
+  if (node) node->radiance = lanes.to_rgb(result);
   return result;
 }
+
+template class BasicWhittedIntegrator<RgbLanes>;
+template class BasicWhittedIntegrator<SpectralLanes>;
 
 }  // namespace durer

@@ -1,6 +1,10 @@
 // Whitted's recursive ray tracer (Whitted, "An Improved Illumination Model for Shaded
 // Display", CACM 1980): at each hit, Phong shading from every point light that a shadow ray
-// reaches, plus mirror reflection and Snell refraction split by the exact Fresnel term.
+// reaches, plus mirror reflection and Snell refraction split by the exact Fresnel term, with
+// the distribution effects of Cook et al. 1984 (area lights, glossy reflection, rough
+// transmission). One source serves RGB and spectral rendering: the path's throughput is the
+// template parameter's spectrum (shading/wavelength_lanes.h), and a spectral sample's value is
+// turned into RGB through the CIE 1931 observer before the film.
 #pragma once
 
 #include <optional>
@@ -15,6 +19,7 @@
 #include "renderer/scene.h"
 #include "shading/light_sampling.h"
 #include "shading/medium_stack.h"
+#include "shading/wavelength_lanes.h"
 
 namespace durer {
 
@@ -32,6 +37,7 @@ struct WhittedOptions {
   bool exact_lit_subgrids = false;  // quad lights: lit sub-grids by Lambert's formula, not samples
   int light_samples = 0;  // > 0: overrides every area light's own sample count
 
+  // The Whitted integrator's own settings, read from the render's (validated there).
   static WhittedOptions from(const RenderSettings& settings) {
     WhittedOptions o;
     o.max_depth = settings.max_depth;
@@ -45,19 +51,13 @@ struct WhittedOptions {
   }
 };
 
-class WhittedIntegrator final : public Integrator {
+// The light a hit receives directly from the point and area lights, reflected towards the
+// viewer by the Phong model, with the shadow rays it takes: the part of Whitted shading that
+// is the same in RGB and at sampled wavelengths (the lights' colours are RGB, turned into a
+// spectrum once per hit).
+class WhittedDirectLighting {
  public:
-  WhittedIntegrator(const Scene& scene, const Intersector& intersector, const WhittedOptions& options);
-  Rgb radiance(const Ray& camera_ray, SampleContext& context) const override;
-  Rgb radiance_from_first_hit(const Ray& camera_ray, const Hit* hit, SampleContext& context) const override;
-  // The shadow rays from the packet's hits to each point light go as packets
-  // (Intersector::occluded_packet); the rest is shaded lane by lane, as radiance_from_first_hit.
-  void radiance_from_first_hits(const Ray* camera_rays, const Hit* hits, const bool* found, const bool* active,
-                                int count, SampleContext* contexts, Rgb* out) const override;
-  // The same, recording every ray spawned into `tree` (its root is the camera ray).
-  Rgb radiance_with_tree(const Ray& camera_ray, SampleContext& context, RayTreeNode& tree) const;
-  // The light a hit receives directly from the point and area lights, reflected towards the
-  // viewer by the Phong model (what SpectralWhittedIntegrator shares with this one).
+  WhittedDirectLighting(const Scene& scene, const Intersector& intersector, const WhittedOptions& options);
   Rgb surface_lighting(const Hit& hit, const Material& m, const Vec3& n, const Vec3& to_viewer, float time,
                        SampleContext& context) const;
   // Whether a shadow ray is stopped before its end. Surfaces with holes (alpha masks) let
@@ -66,36 +66,21 @@ class WhittedIntegrator final : public Integrator {
   // Whether a ray that hit a surface with holes goes on through it (alpha mask or blend).
   static bool passes_through(const Material& m, const Hit& hit, SampleContext& context);
 
- private:
+ protected:
   // Which point lights' shadow rays from a camera hit were traced already (in a packet with
   // the neighbouring hits' rays), and what they found: bit i for point light i.
   struct PointShadows {
     uint32_t traced = 0, blocked = 0;
   };
   static constexpr size_t kMaxPacketLights = 32;
+  // The shadow rays from a packet of camera hits to each point light, traced as one packet
+  // per light (Intersector::occluded_packet).
+  void trace_point_shadow_packets(const Ray* camera_rays, const Hit* hits, const bool* found, const bool* active,
+                                  int count, PointShadows* traced) const;
   // The shadow ray from a hit to point light `light`, with its spot factor; false where the
   // light cannot reach the side of the surface the viewer sees (no ray is needed).
   bool point_shadow_ray(const PointLight& light, const Hit& hit, const Vec3& n, const Vec3& viewer_side, float time,
                         Ray& shadow, float& spot) const;
-  // intersect_closest, then shade_surface (or the background on a miss).
-  // `media`: the dielectrics the ray travels inside (Beer–Lambert absorption, nested indices).
-  // `holes`: how many open surfaces this ray has already passed (bounded by kMaxHolePasses).
-  Rgb trace(const Ray& ray, int depth, const Rgb& weight, const MediumStack& media, SampleContext& context,
-            RayTreeNode* node, int holes = 0) const;
-  Rgb shade(const Ray& ray, const Hit* hit, int depth, const Rgb& weight, const MediumStack& media,
-            SampleContext& context, RayTreeNode* node, int holes = 0, const PointShadows* traced = nullptr) const;
-  // The rest of shade() once the hit's material `m` is known (textures applied): local
-  // lighting, then the reflected and refracted branches. `weight` already includes the
-  // segment's `attenuation`, which the result is multiplied by.
-  Rgb shade_surface(const Ray& ray, const Hit& hit, const Material& m, int depth, const Rgb& weight,
-                    const Rgb& attenuation, const MediumStack& media, SampleContext& context,
-                    RayTreeNode* node, const PointShadows* traced = nullptr) const;
-  // The mean radiance of `count` rays drawn stratified from the cos^n lobe (n = `exponent`)
-  // about `axis`: glossy reflection and rough transmission. Directions on the wrong side of
-  // the surface (dot with `side` <= 0) carry nothing but count in the mean.
-  Rgb trace_lobe(const Hit& hit, float time, const Vec3& axis, float exponent, const Vec3& side, int count,
-                 const Rgb& branch, const MediumStack& media, RayKind kind, int depth, SampleContext& context,
-                 RayTreeNode* node) const;
   Rgb direct_lighting(const Hit& hit, const Material& m, const Vec3& n, const Vec3& to_viewer, float time,
                       SampleContext& context, RayTreeNode* node, const PointShadows* traced = nullptr) const;
   Rgb area_lighting(const Hit& hit, const Material& m, const Vec3& n, const Vec3& to_viewer, float time,
@@ -108,8 +93,56 @@ class WhittedIntegrator final : public Integrator {
   std::vector<AreaLightSampler> light_samplers_;  // one per scene_.area_lights, in order
 };
 
+template <typename Lanes>
+class BasicWhittedIntegrator final : public Integrator, public WhittedDirectLighting {
+ public:
+  using Spectrum = typename Lanes::Spectrum;
+  BasicWhittedIntegrator(const Scene& scene, const Intersector& intersector, const WhittedOptions& options)
+      : WhittedDirectLighting(scene, intersector, options) {}
+  Rgb radiance(const Ray& camera_ray, SampleContext& context) const override;
+  Rgb radiance_from_first_hit(const Ray& camera_ray, const Hit* hit, SampleContext& context) const override;
+  // The shadow rays from the packet's hits to each point light go as packets
+  // (Intersector::occluded_packet); the rest is shaded lane by lane, as radiance_from_first_hit.
+  void radiance_from_first_hits(const Ray* camera_rays, const Hit* hits, const bool* found, const bool* active,
+                                int count, SampleContext* contexts, Rgb* out) const override;
+  // The same as radiance(), recording every ray spawned into `tree` (its root is the camera
+  // ray); at sampled wavelengths each node holds its radiance's RGB estimate.
+  Rgb radiance_with_tree(const Ray& camera_ray, SampleContext& context, RayTreeNode& tree) const override;
+  // Spectral radiance along a ray at the given wavelengths (lane 0 the hero), for tests; only
+  // for the spectral integrator.
+  SampledSpectrum spectral_radiance(const Ray& camera_ray, const SampledWavelengths& wavelengths,
+                                    SampleContext& context) const;
+
+ private:
+  // intersect_closest, then shade (the background on a miss).
+  // `media`: the dielectrics the ray travels inside (Beer–Lambert absorption, nested indices).
+  // `holes`: how many open surfaces this ray has already passed (bounded by kMaxHolePasses).
+  Spectrum trace(const Ray& ray, int depth, const Spectrum& weight, const Lanes& lanes, const MediumStack& media,
+                 SampleContext& context, RayTreeNode* node, int holes = 0) const;
+  Spectrum shade(const Ray& ray, const Hit* hit, int depth, const Spectrum& weight, const Lanes& lanes,
+                 const MediumStack& media, SampleContext& context, RayTreeNode* node, int holes = 0,
+                 const PointShadows* traced = nullptr) const;
+  // The rest of shade() once the hit's material `m` is known (textures applied): local
+  // lighting, then the reflected and refracted branches. `weight` already includes the
+  // segment's `attenuation`, which the result is multiplied by.
+  Spectrum shade_surface(const Ray& ray, const Hit& hit, const Material& m, int depth, const Spectrum& weight,
+                         const Spectrum& attenuation, const Lanes& lanes, const MediumStack& media,
+                         SampleContext& context, RayTreeNode* node, const PointShadows* traced) const;
+  // The mean radiance of `count` rays drawn stratified from the cos^n lobe (n = `exponent`)
+  // about `axis`: glossy reflection and rough transmission. Directions on the wrong side of
+  // the surface (dot with `side` <= 0) carry nothing but count in the mean.
+  Spectrum trace_lobe(const Hit& hit, float time, const Vec3& axis, float exponent, const Vec3& side, int count,
+                      const Spectrum& branch, const Lanes& lanes, const MediumStack& media, RayKind kind, int depth,
+                      SampleContext& context, RayTreeNode* node) const;
+};
+
+using WhittedIntegrator = BasicWhittedIntegrator<RgbLanes>;
+using SpectralWhittedIntegrator = BasicWhittedIntegrator<SpectralLanes>;
+extern template class BasicWhittedIntegrator<RgbLanes>;
+extern template class BasicWhittedIntegrator<SpectralLanes>;
+
 // The material at a hit with its textures applied: `stored` itself when it has none, else
-// evaluated into `scratch` (shared by the RGB and spectral integrators).
+// evaluated into `scratch`.
 inline const Material& material_at_hit(const Material& stored, const Hit& hit, std::optional<Material>& scratch) {
   if (!stored.textured()) return stored;
   scratch.emplace(stored.at(hit.tex_s, hit.tex_t));

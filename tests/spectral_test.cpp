@@ -15,9 +15,8 @@
 #include "renderer/dispersion.h"
 #include "shading/optics.h"
 #include "shading/integrators.h"
-#include "shading/spectral_whitted_integrator.h"
-#include "shading/spectrum.h"
 #include "shading/whitted_integrator.h"
+#include "shading/spectrum.h"
 
 namespace durer {
 namespace {
