@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "apps/batch.h"
@@ -449,6 +450,9 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  // Warnings and notes go to stderr: stdout carries only a command's output (trace's JSON,
+  // spd's NFF), so that it can be piped.
+  spdlog::set_default_logger(spdlog::stderr_logger_st("durer"));
   spdlog::set_pattern("durer: %l: %v");
   try {
     if (*render && scene_paths.size() > 1 && !variance_path.empty())

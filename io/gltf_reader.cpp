@@ -679,45 +679,6 @@ void check_geometry(Scene& scene, const std::string& path) {
           throw SceneError(path, 0, "a node transform is not finite or beyond 1e17");
 }
 
-// Emissive materials light the scene: the triangles of each emissive material, in world
-// space (instances included), become one area light sampled by area (KHR_materials_emissive
-// _strength scales the radiance). Emissive textures modulate what rays see, not the light.
-void add_emissive_lights(Scene& scene) {
-  std::map<uint32_t, std::shared_ptr<EmissiveTriangles>> by_material;
-  auto emissive = [&](uint32_t material) {
-    return material < scene.materials.size() && scene.materials[material].emission != Rgb(0.0f);
-  };
-  auto collect = [&](const TriangleMesh& mesh, const Affine3* to_world) {
-    for (uint32_t t = 0; t < mesh.triangle_count(); ++t) {
-      const uint32_t material = mesh.material_of(t);
-      if (!emissive(material)) continue;
-      auto& tris = by_material[material];
-      if (!tris) tris = std::make_shared<EmissiveTriangles>();
-      Vec3 p[3];
-      for (int k = 0; k < 3; ++k) {
-        p[k] = mesh.positions[mesh.indices[3 * size_t(t) + size_t(k)]];
-        if (to_world) p[k] = to_world->point(p[k]);
-      }
-      tris->add(p[0], p[1], p[2]);
-    }
-  };
-  for (size_t i = 0; i < scene.meshes.size(); ++i)
-    if (!scene.is_instanced(uint32_t(i))) collect(scene.meshes[i], nullptr);
-  for (const MeshInstance& instance : scene.instances) collect(scene.meshes[instance.mesh], &instance.object_to_world);
-  for (const auto& [material, tris] : by_material) {
-    if (tris->size() == 0) continue;
-    AreaLight light;
-    light.shape = AreaLight::Shape::Triangles;
-    light.triangles = tris;
-    light.radiance = scene.materials[material].emission;
-    light.two_sided = scene.materials[material].two_sided_emission;
-    light.samples = 16;
-    scene.area_lights.push_back(light);
-    spdlog::info("glTF: material '{}' emits: {} triangles ({:.4g} square units) sampled as one area light",
-                 scene.materials[material].name, tris->size(), tris->total_area);
-  }
-}
-
 // File-system callbacks for read_gltf_memory: nothing exists, nothing can be read.
 bool no_file_exists(const std::string&, void*) { return false; }
 std::string unexpanded_path(const std::string& path, void*) { return path; }
@@ -845,7 +806,6 @@ Scene scene_from_model(tinygltf::Model& model, const EncodedImages& images, cons
   if (!bounds.empty() && !(max_abs_component(bounds.lower) <= kMaxSceneNumber &&
                            max_abs_component(bounds.upper) <= kMaxSceneNumber))
     throw SceneError(path, 0, "the scene reaches beyond 1e17 (or is not finite) after its node transforms");
-  add_emissive_lights(scene);
 
   bool have_camera = false;
   for (const Placement& c : nodes.cameras) {

@@ -1,13 +1,25 @@
 // Reading back the metadata durer writes into its images (io/image_output.h).
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
+
+#include "renderer/film.h"
 
 namespace durer {
 
 // The string attribute `key` of the image at `path` (e.g. "durer:job_hash"), or nothing if
 // the file is missing, unreadable or lacks the attribute.
 std::optional<std::string> read_image_attribute(const std::string& path, const std::string& key);
+
+// Every string attribute of the image whose name starts with `prefix` ("durer:"), by name;
+// empty if the file is missing or unreadable.
+std::map<std::string, std::string> read_image_attributes(const std::string& path, const std::string& prefix);
+
+// The first three channels of the image at `path` as a film (linear values as stored; a
+// display-referred file's encoded values); throws std::runtime_error naming the file if it
+// cannot be read.
+Film read_film(const std::string& path);
 
 }  // namespace durer

@@ -10,11 +10,15 @@
 #include "io/scene_error.h"
 #include "io/spd_generators.h"
 
+#include <spdlog/spdlog.h>
+
 namespace fs = std::filesystem;
 
 namespace durer {
 
-Scene load_scene(const std::string& path) {
+namespace {
+
+Scene read_by_type(const std::string& path) {
   if (!fs::exists(path)) throw SceneError(path, 0, "no such file");
   std::string ext = fs::path(path).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
@@ -23,6 +27,18 @@ Scene load_scene(const std::string& path) {
   if (is_mesh_file(path)) return mesh_file_scene(path);
   if (is_gltf_file(path)) return read_gltf_file(path);
   throw SceneError(path, 0, "unknown scene type '" + ext + "' (durer reads .nff, .json, .gltf, .glb, .ply and .obj)");
+}
+
+}  // namespace
+
+Scene load_scene(const std::string& path) {
+  Scene scene = read_by_type(path);
+  // The lights the scene's geometry made (Scene::finalize gathers them for every reader).
+  for (const AreaLight& light : scene.area_lights)
+    if (light.shape == AreaLight::Shape::Triangles && light.triangles)
+      spdlog::info("{}: material '{}' emits: {} triangles ({:.4g} square units) sampled as one area light", path,
+                   scene.materials[light.material].name, light.triangles->size(), light.triangles->total_area);
+  return scene;
 }
 
 Scene default_scene() {

@@ -2,6 +2,7 @@
 // (distribution ray tracing). How they are sampled is shading's (shading/light_sampling.h).
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -58,6 +59,7 @@ struct AreaLight {
   bool two_sided = false;
   int samples = 16;   // shadow rays per shading point (N)
   std::shared_ptr<const EmissiveTriangles> triangles;  // Shape::Triangles
+  uint32_t material = 0;  // Shape::Triangles: the emissive material the triangles share
 
   float area() const;
 };

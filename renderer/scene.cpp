@@ -1,5 +1,9 @@
 #include "renderer/scene.h"
 
+#include <algorithm>
+#include <map>
+#include <memory>
+
 #include <cmath>
 
 #include "renderer/ray_offset.h"
@@ -37,6 +41,46 @@ void Scene::finalize() {
   for (uint32_t i = 0; i < instances.size(); ++i) {
     geometry_table_.push_back({GeometryKind::Instance, i});
     world_to_object_.push_back(instances[i].object_to_world.inverse());
+  }
+  gather_emissive_triangles();
+}
+
+void Scene::gather_emissive_triangles() {
+  // Gathered again from scratch, so that finalize() may run more than once.
+  area_lights.erase(std::remove_if(area_lights.begin(), area_lights.end(),
+                                   [](const AreaLight& l) { return l.shape == AreaLight::Shape::Triangles; }),
+                    area_lights.end());
+  std::map<uint32_t, std::shared_ptr<EmissiveTriangles>> by_material;
+  auto emissive = [&](uint32_t material) {
+    return material < materials.size() && materials[material].emission != Rgb(0.0f);
+  };
+  auto collect = [&](const TriangleMesh& mesh, const Affine3* to_world) {
+    for (uint32_t t = 0; t < mesh.triangle_count(); ++t) {
+      const uint32_t material = mesh.material_of(t);
+      if (!emissive(material)) continue;
+      auto& tris = by_material[material];
+      if (!tris) tris = std::make_shared<EmissiveTriangles>();
+      Vec3 p[3];
+      for (int k = 0; k < 3; ++k) {
+        p[k] = mesh.positions[mesh.indices[3 * size_t(t) + size_t(k)]];
+        if (to_world) p[k] = to_world->point(p[k]);
+      }
+      tris->add(p[0], p[1], p[2]);
+    }
+  };
+  for (size_t i = 0; i < meshes.size(); ++i)
+    if (!is_instanced(uint32_t(i))) collect(meshes[i], nullptr);
+  for (const MeshInstance& instance : instances) collect(meshes[instance.mesh], &instance.object_to_world);
+  for (const auto& [material, tris] : by_material) {
+    if (tris->size() == 0) continue;
+    AreaLight light;
+    light.shape = AreaLight::Shape::Triangles;
+    light.triangles = tris;
+    light.radiance = materials[material].emission;
+    light.two_sided = materials[material].two_sided_emission;
+    light.samples = 16;
+    light.material = material;
+    area_lights.push_back(light);
   }
 }
 

@@ -91,8 +91,9 @@ class Scene {
   RenderSettings settings;
   std::string source;  // where the scene came from, for messages and metadata
 
-  // Builds the geometry table and prepares buffers for sharing. Call once after filling in
-  // the geometry and before building an intersector.
+  // Builds the geometry table, prepares buffers for sharing and gathers the lights that
+  // geometry makes (gather_emissive_triangles), whichever reader filled the scene in. Call
+  // after filling in the geometry and before building an intersector; it may run again.
   void finalize();
 
   const std::vector<GeometryEntry>& geometry_table() const { return geometry_table_; }
@@ -113,6 +114,12 @@ class Scene {
   Hit surface_at(const Ray& ray, const RawHit& raw) const;
 
  private:
+  // The triangles of each emissive material, in world space (instances included), become one
+  // area light sampled by area (as Mitsuba 3's Scene gathers emitters from emissive shapes):
+  // an emissive mesh lights the scene whether it came from glTF, JSON, PLY or OBJ. Emissive
+  // textures modulate what rays see, not the light.
+  void gather_emissive_triangles();
+
   std::vector<GeometryEntry> geometry_table_;
   std::vector<bool> instanced_;
   std::vector<Affine3> world_to_object_;

@@ -42,8 +42,8 @@ Film render_with_embree(const Scene& scene, int threads) {
   return render_image(scene, *intersector, integrator, scene.settings, stats);
 }
 
-CommandResult run_durer(const std::string& arguments) {
-  const std::string command = std::string("'") + DURER_BINARY + "' " + arguments + " 2>&1";
+namespace {
+CommandResult run_command(const std::string& command) {
   CommandResult result{-1, ""};
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return result;
@@ -53,6 +53,15 @@ CommandResult run_durer(const std::string& arguments) {
   const int status = pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
+}
+}  // namespace
+
+CommandResult run_durer(const std::string& arguments) {
+  return run_command(std::string("'") + DURER_BINARY + "' " + arguments + " 2>&1");
+}
+
+CommandResult run_durer_stdout(const std::string& arguments) {
+  return run_command(std::string("'") + DURER_BINARY + "' " + arguments + " 2>/dev/null");
 }
 
 std::string temporary_folder(const std::string& tag) {

@@ -22,6 +22,8 @@ struct CommandResult {
 };
 // Runs the durer executable with `arguments` (a shell-quoted string).
 CommandResult run_durer(const std::string& arguments);
+// The same, with only its standard output in `output` (stderr discarded).
+CommandResult run_durer_stdout(const std::string& arguments);
 
 // A fresh empty folder under the system's temp folder.
 std::string temporary_folder(const std::string& tag);
