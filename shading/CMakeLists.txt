@@ -1,5 +1,7 @@
 add_library(durer_shading STATIC
   area_light.cpp
+  bsdf.cpp
+  lights.cpp
   integrators.cpp
   spectrum.cpp
   whitted_integrator.cpp

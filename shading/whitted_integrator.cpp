@@ -8,7 +8,7 @@
 
 #include "renderer/ray_offset.h"
 #include "shading/optics.h"
-#include "shading/phong.h"
+#include "shading/bsdf.h"
 
 namespace durer {
 
@@ -130,7 +130,7 @@ Rgb WhittedDirectLighting::direct_lighting(const Hit& hit, const Material& m, co
       const float distance2 = length_squared(to_light);
       const Vec3 l = to_light / std::sqrt(distance2);
       const Rgb strength = (light.falloff && !light.directional ? light.intensity / distance2 : light.intensity) * spot;
-      contribution = phong_reflection(m, n, l, to_viewer, strength);
+      contribution = PhongBSDF(m, n).eval(to_viewer, l) * strength;
       sum += contribution;
     }
     if (node) {
@@ -235,10 +235,10 @@ Rgb WhittedDirectLighting::area_lighting(const Hit& hit, const Material& m, cons
     // Emissive triangles are geometry that mirror and glossy rays see; their highlight comes
     // through those rays, so light sampling adds only the diffuse part (no double count).
     const bool reflections_see_it = light.shape == AreaLight::Shape::Triangles && m.ks > 0;
+    const PhongBSDF bsdf(m, n);
     auto contribution = [&](int i) {
       const LightSample& s = samples[i].sample;
-      if (reflections_see_it) return m.color * (m.kd * std::max(0.0f, dot(n, s.direction))) * s.weight;
-      return phong_reflection(m, n, s.direction, to_viewer, s.weight);
+      return bsdf.eval(to_viewer, s.direction, reflections_see_it ? kLobeDiffuse : kLobeAll) * s.weight;
     };
     Rgb light_sum(0.0f);   // sum of sample contributions, divided by the count below
     Rgb exact_sum(0.0f);   // closed-form parts, already per unit of the light's estimate

@@ -1,0 +1,80 @@
+#include "shading/lights.h"
+
+#include <cmath>
+
+#include "renderer/sampling.h"
+
+namespace durer {
+
+std::optional<LightLiSample> PointLightSource::sample_li(const Vec3& p, float, float) const {
+  LightLiSample s;
+  s.pdf = 1.0f;
+  if (light_.directional) {
+    s.wi = -normalize(light_.direction);
+    s.distance = INFINITY;
+    s.point = p + s.wi;
+    s.L = light_.intensity;
+    return s;
+  }
+  const Vec3 to_light = light_.position - p;
+  const float d2 = length_squared(to_light);
+  if (!(d2 > 0)) return std::nullopt;
+  s.distance = std::sqrt(d2);
+  s.wi = to_light / s.distance;
+  s.point = light_.position;
+  const float spot = light_.spot_factor(-s.wi);
+  if (!(spot > 0)) return std::nullopt;
+  s.L = (light_.falloff ? light_.intensity / d2 : light_.intensity) * spot;
+  return s;
+}
+
+std::optional<LightLiSample> AreaLightSource::sample_li(const Vec3& p, float u1, float u2) const {
+  LightSample ls;
+  if (!sampler_.sample(p, u1, u2, ls)) return std::nullopt;
+  LightLiSample s;
+  s.wi = ls.direction;
+  s.distance = ls.distance;
+  s.point = ls.point;
+  s.L = light_.radiance;
+  // The sampler's weight is L / pdf (area sampling's L cos_l A / r^2, the sphere's L times its
+  // solid angle); the pdf follows from it wherever L is not black, and from pdf_li otherwise.
+  const float l = max_component(light_.radiance);
+  const float w = l > 0 ? (light_.radiance.x == l ? ls.weight.x : light_.radiance.y == l ? ls.weight.y : ls.weight.z) : 0;
+  s.pdf = w > 0 ? l / w : 0.0f;
+  if (!(s.pdf > 0) || !std::isfinite(s.pdf)) return std::nullopt;
+  return s;
+}
+
+float AreaLightSource::pdf_li(const Vec3& p, const Vec3& on_light, const Vec3& light_normal) const {
+  const Vec3 d = on_light - p;
+  const float r2 = length_squared(d);
+  if (!(r2 > 0)) return 0.0f;
+  if (light_.shape == AreaLight::Shape::Sphere) {
+    // Uniform within the cone the sphere subtends from p (pbrt-v4 §12.2.2).
+    const float c2 = length_squared(light_.center - p), rad2 = light_.radius * light_.radius;
+    if (c2 <= rad2) return 0.0f;
+    const float cos_max = std::sqrt(std::max(0.0f, 1.0f - rad2 / c2));
+    return uniform_cone_pdf(cos_max);
+  }
+  // Uniform by area: pdf_A = 1 / A, per steradian r^2 / (|cos theta_l| A).
+  const Vec3 wi = d / std::sqrt(r2);
+  float cos_l = -dot(wi, light_normal);
+  if (light_.two_sided) cos_l = std::fabs(cos_l);
+  const float area = light_.area();
+  if (cos_l <= 0 || !(area > 0)) return 0.0f;
+  return r2 / (cos_l * area);
+}
+
+Rgb AreaLightSource::emitted(const Vec3& light_normal, const Vec3& w) const {
+  if (light_.shape == AreaLight::Shape::Sphere || light_.two_sided || dot(light_normal, w) > 0) return light_.radiance;
+  return Rgb(0.0f);
+}
+
+std::vector<std::unique_ptr<Light>> make_lights(const Scene& scene) {
+  std::vector<std::unique_ptr<Light>> lights;
+  for (const PointLight& l : scene.point_lights) lights.push_back(std::make_unique<PointLightSource>(l));
+  for (const AreaLight& l : scene.area_lights) lights.push_back(std::make_unique<AreaLightSource>(l));
+  return lights;
+}
+
+}  // namespace durer
