@@ -1,5 +1,6 @@
 // The durer command line: render, trace, spd, diff, batch.
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iostream>
 #include <optional>
@@ -328,7 +329,14 @@ int run_trace(const std::string& scene_path, int px, int py, int sample, const S
   out["radiance"] = {value.x, value.y, value.z};
   out["rays"] = {{"primary", 1}, {"shadow", traced.rays.shadow}, {"secondary", traced.rays.secondary}};
   out["tree"] = ray_tree_to_json(tree, scene);
-  std::cout << out.dump(2) << "\n";
+  // Indented for reading, except a deep tree: indentation grows with the depth, so a 10,000-deep
+  // mirror path would print gigabytes of spaces.
+  std::function<int(const RayTreeNode&)> depth_of = [&](const RayTreeNode& n) {
+    int d = 0;
+    for (const auto& c : n.children) d = std::max(d, depth_of(*c));
+    return d + 1;
+  };
+  std::cout << out.dump(depth_of(tree) <= 64 ? 2 : -1) << "\n";
   return 0;
 }
 
