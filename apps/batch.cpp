@@ -256,18 +256,28 @@ CameraDesc task_camera(const Task& task, CameraDesc camera) {
   return camera;
 }
 
+// What determines a job's images, in canonical form: the scene file's contents (what it
+// includes is checked through durer:inputs), the job's keys (JSON objects keep their keys
+// sorted), the command line's settings as SettingOverrides::canonical writes them (not as
+// typed: option order, --opt=v and ./paths do not matter), the frame and where the outputs go.
 std::string task_hash(const Task& task, const std::string& scene_hash, const BatchHooks& hooks) {
   std::string text = "durer " + hooks.version + "\nscene " + scene_hash + "\njob " + task.job.dump() + "\nframe " +
-                     (task.frame ? std::to_string(*task.frame) : "-") + "\noverrides " + hooks.overrides_fingerprint;
-  for (const std::string& o : task.outputs) text += "\noutput " + o;
+                     (task.frame ? std::to_string(*task.frame) : "-") + "\nsettings " + hooks.overrides_fingerprint +
+                     "\nhalf " + (hooks.half_float ? "1" : "0");
+  for (const std::string& o : task.outputs) text += "\noutput " + fs::absolute(o).lexically_normal().string();
   return fmt::format("{:016x}", fnv1a(text));
 }
 
+// Up to date: every output is there, decodes to its last pixel, was made by this job's hash,
+// and the files its scene was read from have not changed since.
 bool already_rendered(const Task& task) {
   for (const std::string& o : task.outputs) {
     if (!fs::exists(o)) return false;
     const auto stored = read_image_attribute(o, "durer:job_hash");
     if (!stored || *stored != task.hash) return false;
+    const auto inputs = read_image_attribute(o, "durer:inputs");
+    if (!inputs || !input_files_unchanged(*inputs)) return false;
+    if (!image_decodes_completely(o)) return false;
   }
   return !task.outputs.empty();
 }
@@ -335,7 +345,7 @@ void log_task(std::ofstream* log, const Task& task, const Outcome& outcome) {
 // Renders one task on a loaded scene whose BVH is built; throws on failure.
 uint64_t render_task(const Task& task, Scene& scene, const RenderSettings& scene_settings, const CameraDesc& scene_camera,
                      const Intersector& intersector, const BatchHooks& hooks, BatchProgress& progress,
-                     const std::string& scene_hash, int threads) {
+                     const std::string& scene_hash, const std::string& inputs, int threads) {
   RenderSettings settings = scene_settings;
   apply_job_settings(task.job, settings);
   if (hooks.apply_overrides) hooks.apply_overrides(settings);
@@ -352,6 +362,7 @@ uint64_t render_task(const Task& task, Scene& scene, const RenderSettings& scene
   provenance.job = task.name;
   provenance.job_hash = task.hash;
   if (task.frame) provenance.frame = std::to_string(*task.frame);
+  provenance.inputs = inputs;
   provenance.threads = threads;
   const Render render =
       render_scene(scene, intersector, provenance, [&progress](double f, uint64_t, double) { progress.update(f); });
@@ -441,6 +452,8 @@ int run_tasks(std::vector<Task>& tasks, const BatchHooks& hooks, bool resume, st
     }
     const double load_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count();
     const RenderSettings scene_settings = scene ? scene->settings : RenderSettings{};
+    // The scene's files and their hashes, once for all its jobs (durer:inputs).
+    const std::string inputs = scene ? input_files_record(scene->input_files) : std::string();
     const CameraDesc scene_camera = scene ? scene->camera : CameraDesc{};
     for (size_t k = 0; k < group.size(); ++k) {
       const size_t i = group[k];
@@ -459,7 +472,7 @@ int run_tasks(std::vector<Task>& tasks, const BatchHooks& hooks, bool resume, st
       } else {
         try {
           o.rays = render_task(t, *scene, scene_settings, scene_camera, *intersector, hooks, progress,
-                               scene_hashes[t.scene], threads.thread_count());
+                               scene_hashes[t.scene], inputs, threads.thread_count());
           o.status = Status::Ok;
         } catch (const std::exception& e) {
           o = {Status::Failed, e.what(), 0, 0};

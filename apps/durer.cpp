@@ -178,6 +178,46 @@ struct SettingOverrides {
                                              "(default 20)");
   }
 
+  // The overrides that change an image, in one canonical form (a JSON object, keys sorted):
+  // part of every batch job's hash, so that the option order, --opt=value and the threads, tile
+  // size or backend chosen do not make --resume re-render.
+  std::string canonical() const {
+    nlohmann::json j = nlohmann::json::object();
+    auto put = [&j](const char* key, const auto& value) {
+      if (value) j[key] = *value;
+    };
+    put("width", width);
+    put("height", height);
+    put("spp", spp);
+    put("max_depth", max_depth);
+    put("min_contribution", min_contribution);
+    put("seed", seed);
+    put("integrator", integrator);
+    put("pixel_sampling", pixel_sampling);
+    put("pixel_pattern", pixel_pattern);
+    put("light_sampling", light_sampling);
+    put("filter", filter);
+    put("spectral", spectral);
+    put("variance_criterion", variance_criterion);
+    put("contrast_metric", contrast_metric);
+    put("light_samples", light_samples);
+    put("contrast_threshold", contrast_threshold);
+    put("variance_threshold", variance_threshold);
+    put("contrast_gamma", contrast_gamma);
+    put("contrast_max_depth", contrast_max_depth);
+    put("variance_min_samples", variance_min_samples);
+    put("adaptive_penumbra_level", adaptive_penumbra_level);
+    put("projection", projection);
+    put("fov", fov);
+    put("aperture", aperture);
+    put("focal_distance", focal_distance);
+    put("dome_tilt", dome_tilt);
+    if (!crop.empty()) j["crop"] = crop;
+    if (adaptive_penumbra) j["adaptive_penumbra"] = true;
+    if (exact_lit_subgrids) j["exact_lit_subgrids"] = true;
+    return j.dump();
+  }
+
   void apply_camera(CameraDesc& c) const {
     if (projection) {
       const std::string& p = *projection;
@@ -423,15 +463,7 @@ int main(int argc, char** argv) {
     hooks.make_intersector = [&overrides](const Scene& s) { return make_backend(s, overrides.accel); };
     hooks.version = kVersion;
     hooks.half_float = half;
-    for (int i = 2; i < argc; ++i) {
-      const std::string a = argv[i];
-      if (a == "--resume") continue;
-      if ((a == "--log" || a == "--shard" || a == "--threads") && i + 1 < argc) {
-        ++i;
-        continue;
-      }
-      hooks.overrides_fingerprint += a + " ";
-    }
+    hooks.overrides_fingerprint = overrides.canonical();
     return hooks;
   };
 

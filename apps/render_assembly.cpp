@@ -1,9 +1,11 @@
 #include "apps/render_assembly.h"
 
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 #include "renderer/camera.h"
@@ -54,6 +56,26 @@ std::string scene_file_hash(const std::string& path) {
   return fmt::format("{:016x}", h);
 }
 
+std::string input_files_record(const std::vector<std::string>& files) {
+  nlohmann::json record = nlohmann::json::object();
+  // Absolute, so that a resume from another working folder finds the same files.
+  for (const std::string& f : files) {
+    std::error_code ec;
+    const std::filesystem::path absolute = std::filesystem::absolute(f, ec).lexically_normal();
+    record[ec ? f : absolute.string()] = scene_file_hash(f);
+  }
+  return record.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+bool input_files_unchanged(const std::string& record) {
+  const nlohmann::json j = nlohmann::json::parse(record, nullptr, false);
+  if (!j.is_object()) return false;
+  for (const auto& [path, hash] : j.items())
+    if (!hash.is_string() || hash.get<std::string>().empty() || scene_file_hash(path) != hash.get<std::string>())
+      return false;
+  return true;
+}
+
 ImageMetadata render_metadata(const RenderSettings& s, const Intersector& backend, const RenderStats& stats,
                               const RenderProvenance& provenance, bool spectral) {
   ImageMetadata meta;
@@ -64,6 +86,7 @@ ImageMetadata render_metadata(const RenderSettings& s, const Intersector& backen
   if (!provenance.job.empty()) m["durer:job"] = provenance.job;
   if (!provenance.job_hash.empty()) m["durer:job_hash"] = provenance.job_hash;
   if (!provenance.frame.empty()) m["durer:frame"] = provenance.frame;
+  if (!provenance.inputs.empty()) m["durer:inputs"] = provenance.inputs;
   m["durer:integrator"] = integrator_name(s.integrator);
   m["durer:spp"] = std::to_string(s.samples_per_pixel);
   m["durer:seed"] = std::to_string(s.seed);

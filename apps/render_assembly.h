@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "io/image_output.h"
 #include "renderer/embree/embree_intersector.h"
@@ -40,6 +41,14 @@ std::unique_ptr<Intersector> make_backend(const Scene& scene, const BackendChoic
 // embedded default scene (empty path), of its name and durer's version.
 std::string scene_file_hash(const std::string& path);
 
+// The files a scene was read from (Scene::input_files) with the FNV-1a hash of each one's
+// contents, as one JSON object {"path": "hash", ...}: what durer:inputs records, so that a
+// batch's --resume can tell that an included mesh or texture changed without loading the scene.
+std::string input_files_record(const std::vector<std::string>& files);
+// Whether every file of such a record still has the contents it had (false for a malformed
+// record or a file that is gone).
+bool input_files_unchanged(const std::string& record);
+
 // What a render records about itself beside the settings: where its scene came from, and the
 // batch's job, if any.
 struct RenderProvenance {
@@ -47,6 +56,7 @@ struct RenderProvenance {
   std::string scene_hash;  // scene_file_hash
   std::string job, job_hash;
   std::string frame;
+  std::string inputs;      // input_files_record of the scene's files; empty: not recorded
   int threads = 0;         // the worker threads in use
 };
 

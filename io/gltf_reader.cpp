@@ -716,7 +716,15 @@ Scene read_gltf_file(const std::string& path) {
   const bool ok = ext == ".glb" ? loader.LoadBinaryFromFile(&model, &error, &warning, path)
                                 : loader.LoadASCIIFromFile(&model, &error, &warning, path);
   report_load(ok, error, warning, path);
-  return scene_from_model(model, images, path);
+  Scene scene = scene_from_model(model, images, path);
+  // The files beside the glTF that it loaded: external buffers and images.
+  scene.input_files.push_back(path);
+  const fs::path folder = fs::path(path).parent_path();
+  for (const tinygltf::Buffer& b : model.buffers)
+    if (!b.uri.empty() && b.uri.rfind("data:", 0) != 0) scene.input_files.push_back((folder / b.uri).lexically_normal().string());
+  for (const tinygltf::Image& i : model.images)
+    if (!i.uri.empty() && i.uri.rfind("data:", 0) != 0) scene.input_files.push_back((folder / i.uri).lexically_normal().string());
+  return scene;
 }
 
 Scene read_gltf_memory(std::string_view bytes, const std::string& name) {

@@ -3,9 +3,28 @@
 #include <stdexcept>
 #include <vector>
 
+#include <nlohmann/json.hpp>
 #include <OpenImageIO/imageio.h>
 
 namespace durer {
+
+std::string metadata_description(const std::map<std::string, std::string>& strings) {
+  return nlohmann::json(strings).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+namespace {
+// The metadata a JPEG or TIFF carries in its ImageDescription, if it is durer's JSON object.
+std::map<std::string, std::string> described(const OIIO::ImageSpec& spec) {
+  std::map<std::string, std::string> out;
+  const std::string text = spec.get_string_attribute("ImageDescription");
+  if (text.empty() || text.front() != '{') return out;
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (!j.is_object()) return out;
+  for (const auto& [k, v] : j.items())
+    if (v.is_string()) out[k] = v.get<std::string>();
+  return out;
+}
+}  // namespace
 
 std::optional<std::string> read_image_attribute(const std::string& path, const std::string& key) {
   auto in = OIIO::ImageInput::open(path);
@@ -15,9 +34,28 @@ std::optional<std::string> read_image_attribute(const std::string& path, const s
   }
   const OIIO::ParamValue* value = in->spec().find_attribute(key, OIIO::TypeDesc::STRING);
   std::optional<std::string> result;
-  if (value) result = value->get_string();
+  if (value) {
+    result = value->get_string();
+  } else {
+    const auto d = described(in->spec());
+    if (const auto it = d.find(key); it != d.end()) result = it->second;
+  }
   in->close();
   return result;
+}
+
+bool image_decodes_completely(const std::string& path) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) {
+    (void)OIIO::geterror();
+    return false;
+  }
+  const OIIO::ImageSpec& spec = in->spec();
+  std::vector<float> pixels(size_t(spec.width) * size_t(spec.height) * size_t(std::max(1, spec.nchannels)));
+  const bool ok = in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data());
+  if (!ok) (void)in->geterror();
+  in->close();
+  return ok;
 }
 
 std::map<std::string, std::string> read_image_attributes(const std::string& path, const std::string& prefix) {
@@ -30,6 +68,8 @@ std::map<std::string, std::string> read_image_attributes(const std::string& path
   for (const OIIO::ParamValue& p : in->spec().extra_attribs)
     if (p.type() == OIIO::TypeDesc::STRING && p.name().string().rfind(prefix, 0) == 0)
       found[p.name().string()] = p.get_string();
+  for (const auto& [k, v] : described(in->spec()))
+    if (k.rfind(prefix, 0) == 0) found.emplace(k, v);
   in->close();
   return found;
 }

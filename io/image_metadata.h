@@ -13,6 +13,14 @@ namespace durer {
 // the file is missing, unreadable or lacks the attribute.
 std::optional<std::string> read_image_attribute(const std::string& path, const std::string& key);
 
+// The metadata as the one JSON object that JPEG and TIFF files carry in their
+// ImageDescription, where they have no room for named attributes.
+std::string metadata_description(const std::map<std::string, std::string>& strings);
+
+// Whether the whole image at `path` decodes: a file cut short by a full disk or a killed
+// writer fails here even when its header reads.
+bool image_decodes_completely(const std::string& path);
+
 // Every string attribute of the image whose name starts with `prefix` ("durer:"), by name;
 // empty if the file is missing or unreadable.
 std::map<std::string, std::string> read_image_attributes(const std::string& path, const std::string& prefix);

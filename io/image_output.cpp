@@ -12,6 +12,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "io/asset_paths.h"
+#include "io/image_metadata.h"
 
 namespace OCIO = OCIO_NAMESPACE;
 namespace fs = std::filesystem;
@@ -100,6 +101,12 @@ void write_image(const std::string& path, const Film& film, const ImageMetadata&
                                      : OIIO::TypeDesc::UINT8;
   OIIO::ImageSpec spec(film.width(), film.height(), 3, type);
   for (const auto& [key, value] : metadata.strings) spec.attribute(key, value);
+  // JPEG and TIFF keep no attributes of their own naming: the metadata rides in their
+  // ImageDescription (JPEG's comment, TIFF's tag) as one JSON object, which
+  // read_image_attribute reads back (io/image_metadata.h).
+  const std::string ext = lower_extension(path);
+  if (ext == ".jpg" || ext == ".jpeg" || ext == ".tif" || ext == ".tiff")
+    spec.attribute("ImageDescription", metadata_description(metadata.strings));
   spec.attribute("Software", "durer");
   if (linear) {
     spec.attribute("compression", "zip");

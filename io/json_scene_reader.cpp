@@ -202,6 +202,7 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
     const std::string file = top.string(root, "include_nff", "");
     scene = read_nff_file((base / file).string());
     scene.source = source;
+    scene.input_files.push_back((base / file).lexically_normal().string());
   }
   // A glTF file likewise: its geometry, materials, camera and lights.
   if (root.contains("include_gltf")) {
@@ -404,6 +405,7 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
         if (!subdivision.present) subdivision = scene_subdivision;
         std::optional<uint32_t> material;
         if (s.contains("material")) material = material_of(r, s);
+        scene.input_files.push_back((base / r.string(s, "file", "")).lexically_normal().string());
         add_mesh_file(scene, (base / r.string(s, "file", "")).string(), material, subdivision,
                       [&] { return material_of(r, json::object()); }, source);
       } else if (type == "mesh") {

@@ -1,5 +1,6 @@
 #include "io/scene_loader.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <sstream>
 
@@ -33,6 +34,11 @@ Scene read_by_type(const std::string& path) {
 
 Scene load_scene(const std::string& path) {
   Scene scene = read_by_type(path);
+  // The scene file itself first, then what it included (the readers record those).
+  std::vector<std::string> inputs = {path};
+  for (const std::string& f : scene.input_files)
+    if (std::find(inputs.begin(), inputs.end(), f) == inputs.end()) inputs.push_back(f);
+  scene.input_files = std::move(inputs);
   // The lights the scene's geometry made (Scene::finalize gathers them for every reader).
   for (const AreaLight& light : scene.area_lights)
     if (light.shape == AreaLight::Shape::Triangles && light.triangles)

@@ -90,6 +90,10 @@ class Scene {
   CameraDesc camera;
   RenderSettings settings;
   std::string source;  // where the scene came from, for messages and metadata
+  // Every file the scene was read from: the scene file and what it includes (NFF or glTF
+  // includes, mesh files, glTF buffers and images). A batch records their contents' hashes
+  // so that --resume re-renders a job when any of them changes.
+  std::vector<std::string> input_files;
 
   // Builds the geometry table, prepares buffers for sharing and gathers the lights that
   // geometry makes (gather_emissive_triangles), whichever reader filled the scene in. Call

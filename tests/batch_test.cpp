@@ -149,3 +149,73 @@ TEST_F(Batch, AMalformedJobFailsAloneAndABadManifestFailsClearly) {
 }
 
 }  // namespace
+
+namespace {
+
+// --resume goes by what determines the image, not by how the command was typed, and checks
+// that what it skips is complete and current.
+class Resume : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = durer::testing::temporary_folder("resume");
+    // A JSON scene that includes a PLY mesh: editing the PLY must re-render.
+    std::ofstream(path("tri.ply")) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                      "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                                      "end_header\n-1 -1 0\n1 -1 0\n0 1 0\n3 0 1 2\n";
+    std::ofstream(path("scene.json")) << R"({"camera": {"from": [0, 0, 4]}, "render": {"width": 16, "height": 12},
+      "lights": [{"position": [2, 2, 4]}], "shapes": [{"type": "mesh", "file": "tri.ply"}]})";
+    std::ofstream(path("jobs.json")) << R"({"jobs": [
+      {"name": "exr", "scene": "scene.json", "output": "out/a.exr"},
+      {"name": "display", "scene": "scene.json", "output": ["out/b.jpg", "out/b.tif", "out/b.png"], "seed": 2}]})";
+    fs::create_directories(path("out"));
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (fs::path(dir_) / name).string(); }
+  // How many jobs a batch rendered and skipped, from its summary line.
+  std::pair<int, int> rendered_and_skipped(const std::string& arguments, const std::string& cwd = "") {
+    const std::string cd = cwd.empty() ? "" : "cd '" + cwd + "' && ";
+    const auto r = durer::testing::run_durer_in(cd, "batch " + arguments);
+    int ok = -1, skipped = -1;
+    const size_t at = r.output.find("durer: batch: ");
+    if (at != std::string::npos) std::sscanf(r.output.c_str() + at, "durer: batch: %d ok, %d skipped", &ok, &skipped);
+    return {ok, skipped};
+  }
+  std::string dir_;
+};
+
+TEST_F(Resume, the_command_as_typed_does_not_matter_but_its_settings_do) {
+  ASSERT_EQ(rendered_and_skipped("jobs.json --spp 2 --seed 1", dir_), std::make_pair(2, 0));
+  // Another spelling of the manifest, another working folder, --opt=value, another option
+  // order and other thread counts: all the same images.
+  EXPECT_EQ(rendered_and_skipped("./jobs.json --seed 1 --spp 2 --resume", dir_), std::make_pair(0, 2));
+  EXPECT_EQ(rendered_and_skipped("'" + path("jobs.json") + "' --spp=2 --seed=1 --threads=1 --resume", "/"),
+            std::make_pair(0, 2));
+  EXPECT_EQ(rendered_and_skipped("jobs.json --seed 1 --spp 2 --tile-size 5 --resume", dir_), std::make_pair(0, 2));
+  // A setting that changes the image re-renders.
+  EXPECT_EQ(rendered_and_skipped("jobs.json --seed 1 --spp 3 --resume", dir_), std::make_pair(2, 0));
+}
+
+TEST_F(Resume, jpeg_tiff_and_png_outputs_are_skipped_when_up_to_date) {
+  ASSERT_EQ(rendered_and_skipped("jobs.json", dir_), std::make_pair(2, 0));
+  EXPECT_EQ(rendered_and_skipped("jobs.json --resume", dir_), std::make_pair(0, 2));
+}
+
+TEST_F(Resume, a_truncated_output_is_rendered_again) {
+  ASSERT_EQ(rendered_and_skipped("jobs.json", dir_), std::make_pair(2, 0));
+  // Cut the EXR short, as a full disk or a killed copy leaves it: its header still reads.
+  const auto size = fs::file_size(path("out/a.exr"));
+  fs::resize_file(path("out/a.exr"), size * 3 / 4);
+  EXPECT_EQ(rendered_and_skipped("jobs.json --resume", dir_), std::make_pair(1, 1));
+  EXPECT_EQ(fs::file_size(path("out/a.exr")), size);
+}
+
+TEST_F(Resume, an_edited_included_file_renders_again) {
+  ASSERT_EQ(rendered_and_skipped("jobs.json", dir_), std::make_pair(2, 0));
+  std::ofstream(path("tri.ply")) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                    "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                                    "end_header\n-1 -1 0\n1 -1 0\n0 0.5 0\n3 0 1 2\n";
+  EXPECT_EQ(rendered_and_skipped("jobs.json --resume", dir_), std::make_pair(2, 0));
+  EXPECT_EQ(rendered_and_skipped("jobs.json --resume", dir_), std::make_pair(0, 2));
+}
+
+}  // namespace

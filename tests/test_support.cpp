@@ -60,6 +60,10 @@ CommandResult run_durer(const std::string& arguments) {
   return run_command(std::string("'") + DURER_BINARY + "' " + arguments + " 2>&1");
 }
 
+CommandResult run_durer_in(const std::string& prefix, const std::string& arguments) {
+  return run_command(prefix + "'" + DURER_BINARY + "' " + arguments + " 2>&1");
+}
+
 CommandResult run_durer_stdout(const std::string& arguments) {
   return run_command(std::string("'") + DURER_BINARY + "' " + arguments + " 2>/dev/null");
 }

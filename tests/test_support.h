@@ -22,6 +22,8 @@ struct CommandResult {
 };
 // Runs the durer executable with `arguments` (a shell-quoted string).
 CommandResult run_durer(const std::string& arguments);
+// The same after the shell command `prefix` (e.g. "cd folder && ").
+CommandResult run_durer_in(const std::string& prefix, const std::string& arguments);
 // The same, with only its standard output in `output` (stderr discarded).
 CommandResult run_durer_stdout(const std::string& arguments);
 
