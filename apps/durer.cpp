@@ -1,4 +1,5 @@
 // The durer command line: render, trace, spd, diff, batch.
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -14,6 +15,7 @@
 #include "apps/diff_command.h"
 #include "apps/progress_bar.h"
 #include "apps/ray_tree_json.h"
+#include "io/atomic_file.h"
 #include "io/image_output.h"
 #include "io/scene_error.h"
 #include "io/scene_loader.h"
@@ -424,16 +426,12 @@ int run_spd(const std::string& name, std::optional<int> size, const std::string&
   const int n = size ? *size : spd::default_size(name);
   if (output.empty() || output == "-") {
     spd::write_spd_scene(name, n, std::cout);
+    if (!std::cout.flush()) throw std::runtime_error("standard output: cannot write the scene");
     return 0;
   }
-  std::stringstream text;
+  std::ostringstream text;
   spd::write_spd_scene(name, n, text);
-  const std::string temporary = output + ".tmp";
-  {
-    std::ofstream out(temporary);
-    if (!(out << text.rdbuf())) throw std::runtime_error(output + ": cannot write");
-  }
-  fs::rename(temporary, output);
+  write_file_atomically(output, text.str());
   return 0;
 }
 
@@ -539,6 +537,9 @@ int main(int argc, char** argv) {
   }
 
   spdlog::set_pattern("durer: %l: %v");
+  // A file-size limit (ulimit -f) then fails the write that passes it (EFBIG), which is
+  // reported for that file like a full disk, instead of killing the process mid-batch.
+  std::signal(SIGXFSZ, SIG_IGN);
   try {
     if (*render && scene_paths.size() > 1 && !variance_path.empty())
       throw std::invalid_argument("--variance-image takes one scene");

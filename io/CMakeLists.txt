@@ -1,8 +1,10 @@
 add_library(durer_io STATIC
   asset_paths.cpp
+  atomic_file.cpp
   default_view.cpp
   gltf_reader.cpp
   image_diff.cpp
+  image_file.cpp
   image_metadata.cpp
   image_output.cpp
   json_scene_reader.cpp

@@ -1,16 +1,17 @@
 #include "io/image_diff.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <sstream>
+#include <tuple>
 
 #include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
+
+#include "io/atomic_file.h"
+#include "io/image_file.h"
 
 namespace fs = std::filesystem;
 
@@ -257,30 +258,12 @@ std::string threshold_summary(const DiffStats& s, const DiffThresholds& t) {
                      t.fail_percent, s.pixels_over_warn, percent(s.fraction_over_warn), t.warn, t.warn_percent);
 }
 
-// Writes 8-bit RGB through a temporary beside `path`, renamed into place when complete.
+// Writes 8-bit RGB (io/image_file.h: complete or not at all).
 void write_png(const std::string& path, int width, int height, const std::vector<float>& rgb) {
-  const fs::path target(path);
-  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  if (!fs::is_directory(folder)) throw std::runtime_error(path + ": folder " + folder.string() + " does not exist");
-  const fs::path temporary = folder / (".tmp-" + std::to_string(::getpid()) + "-" + target.filename().string());
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw std::runtime_error(path + ": no image format for this extension (" + OIIO::geterror() + ")");
   OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
   spec.attribute("oiio:ColorSpace", "sRGB");
   spec.attribute("Software", "durer diff");
-  const bool ok =
-      out->open(temporary.string(), spec) && out->write_image(OIIO::TypeDesc::FLOAT, rgb.data()) && out->close();
-  std::error_code ec;
-  if (!ok) {
-    const std::string error = out->geterror();
-    fs::remove(temporary, ec);
-    throw std::runtime_error(path + ": cannot write image: " + error);
-  }
-  fs::rename(temporary, target, ec);
-  if (ec) {
-    fs::remove(temporary, ec);
-    throw std::runtime_error(path + ": cannot move the finished image into place: " + ec.message());
-  }
+  write_image_file(path, spec, rgb.data());
 }
 
 // IEC 61966-2-1 sRGB encoding, clamped to [0, 1]; NaN shows as black.
@@ -488,17 +471,7 @@ void write_diff_html(const DiffResult& result, const DiffOptions& options, const
        << " (black 0, blue 0.5, cyan 1, yellow 1.5, red 2+)</figcaption></figure>\n"
        << "<table>\n" << rows.str() << "</table>\n</body></html>\n";
 
-  const fs::path temporary = folder / (".tmp-" + std::to_string(::getpid()) + "-" + report.filename().string());
-  {
-    std::ofstream out(temporary);
-    if (!(out << html.str()) || !out.flush()) throw std::runtime_error(html_path + ": cannot write");
-  }
-  std::error_code ec;
-  fs::rename(temporary, report, ec);
-  if (ec) {
-    fs::remove(temporary, ec);
-    throw std::runtime_error(html_path + ": cannot move the finished report into place: " + ec.message());
-  }
+  write_file_atomically(html_path, html.str());
 }
 
 }  // namespace durer

@@ -1,7 +1,5 @@
 #include "io/image_output.h"
 
-#include <unistd.h>
-
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -12,6 +10,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "io/asset_paths.h"
+#include "io/image_file.h"
 
 namespace OCIO = OCIO_NAMESPACE;
 namespace fs = std::filesystem;
@@ -87,15 +86,6 @@ void check_display_transform(const ImageOutputOptions& options) { display_encode
 void write_image(const std::string& path, const Film& film, const ImageMetadata& metadata,
                  const ImageOutputOptions& options) {
   const bool linear = is_linear_format(path);
-  const fs::path target(path);
-  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  if (!fs::is_directory(folder)) throw std::runtime_error(path + ": folder " + folder.string() + " does not exist");
-  // The temporary keeps the real extension last, so OpenImageIO picks the right format.
-  const fs::path temporary =
-      folder / (".tmp-" + std::to_string(::getpid()) + "-" + target.filename().string());
-
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw std::runtime_error(path + ": no image format for this extension (" + OIIO::geterror() + ")");
   const OIIO::TypeDesc type = linear ? (options.half_float ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT)
                                      : OIIO::TypeDesc::UINT8;
   OIIO::ImageSpec spec(film.width(), film.height(), 3, type);
@@ -119,20 +109,7 @@ void write_image(const std::string& path, const Film& film, const ImageMetadata&
   } else {
     pixels = display_encode(film, options);
   }
-  bool ok = out->open(temporary.string(), spec) && out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) &&
-            out->close();
-  if (!ok) {
-    const std::string error = out->geterror();
-    std::error_code ignored;
-    fs::remove(temporary, ignored);
-    throw std::runtime_error(path + ": cannot write image: " + error);
-  }
-  std::error_code ec;
-  fs::rename(temporary, target, ec);
-  if (ec) {
-    fs::remove(temporary, ec);
-    throw std::runtime_error(path + ": cannot move the finished image into place: " + ec.message());
-  }
+  write_image_file(path, spec, pixels.data());
 }
 
 }  // namespace durer

@@ -1,6 +1,7 @@
 // Writing the film: EXR stays linear (float or half) with metadata; PNG, JPEG and other
 // display formats go through an OpenColorIO display transform. Every file is written to a
-// temporary name and renamed, so no half-written image is ever left behind.
+// temporary name, checked and synced, and renamed (io/atomic_file.h), so no half-written image
+// is ever left behind and a failed write leaves the previous file as it was.
 #pragma once
 
 #include <map>
@@ -24,7 +25,7 @@ struct ImageOutputOptions {
 // True for extensions written linear (EXR, HDR, TIFF with float), false for display-referred.
 bool is_linear_format(const std::string& path);
 
-// Throws std::runtime_error with the path on failure; leaves nothing at `path` then.
+// Throws std::runtime_error with the path on failure; `path` is then as it was.
 void write_image(const std::string& path, const Film& film, const ImageMetadata& metadata,
                  const ImageOutputOptions& options = {});
 

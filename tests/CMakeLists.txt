@@ -5,6 +5,10 @@ include(GoogleTest)
 # take longer just to start (OIIO pulls in about 265 shared libraries).
 set(DURER_TEST_DISCOVERY_TIMEOUT 60 CACHE STRING "Seconds gtest_discover_tests waits for --gtest_list_tests")
 
+# The LD_PRELOAD shim of fault_injection_test.cpp: fsync fails as on a full disk.
+add_library(durer_fsync_failure_shim MODULE fsync_failure_shim.cpp)
+target_link_libraries(durer_fsync_failure_shim PRIVATE ${CMAKE_DL_LIBS})
+
 # One executable per suite, named for the concept it tests; each links only what it needs.
 function(durer_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
@@ -12,9 +16,10 @@ function(durer_test name)
     nlohmann_json::nlohmann_json fmt::fmt)
   target_compile_definitions(${name} PRIVATE
     DURER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    DURER_BINARY="$<TARGET_FILE:durer>")
+    DURER_BINARY="$<TARGET_FILE:durer>"
+    DURER_FSYNC_FAILURE_SHIM="$<TARGET_FILE:durer_fsync_failure_shim>")
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
-  add_dependencies(${name} durer)
+  add_dependencies(${name} durer durer_fsync_failure_shim)
   gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT ${DURER_TEST_DISCOVERY_TIMEOUT})
 endfunction()
 

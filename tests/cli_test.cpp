@@ -3,6 +3,10 @@
 // image behind; every success writes exactly what was asked for.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -149,6 +153,27 @@ TEST_F(Cli, output_into_a_folder_that_does_not_exist_is_a_one_line_error_and_wri
 
 // ---------------------------------------------------------------------------------------------
 // Successes
+
+TEST_F(Cli, render_removes_the_temporaries_a_killed_run_left_in_its_output_folder) {
+  const fs::path scene = write_scene("small.nff", kSmallScene);
+  // A pid that no longer runs: a child that has exited and been reaped.
+  const pid_t child = fork();
+  if (child == 0) _exit(0);
+  ASSERT_GT(child, 0);
+  waitpid(child, nullptr, 0);
+  const std::string dead = std::to_string(child), alive = std::to_string(getpid());
+  for (const std::string& name : std::vector<std::string>{".tmp-" + dead + "-x.exr", ".tmp-" + alive + "-young.png",
+                                 ".tmp-" + alive + "-old.png", ".tmp-notapid-x.png", ".tmp-" + dead,
+                                 "notes.txt"})
+    std::ofstream(images_ / name) << "partial";
+  // A live process's temporary older than an hour: its pid was reused.
+  fs::last_write_time(images_ / (".tmp-" + alive + "-old.png"),
+                      fs::file_time_type::clock::now() - std::chrono::hours(2));
+  const auto result = run_durer("render " + quoted(scene) + " --threads 1 -o " + quoted(images_ / "x.exr"));
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_EQ(files_in(images_), (std::set<std::string>{"x.exr", ".tmp-" + alive + "-young.png", ".tmp-notapid-x.png",
+                                                      ".tmp-" + dead, "notes.txt"}));
+}
 
 TEST_F(Cli, render_writes_only_the_image_it_is_asked_for) {
   const fs::path scene = write_scene("small.nff", kSmallScene);

@@ -1,12 +1,18 @@
 #include "tests/test_support.h"
 
+#include <sys/resource.h>
 #include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
 
 #include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
+#include <string>
 
 #include "renderer/intersector.h"
 #include "renderer/sample_loop.h"
@@ -50,6 +56,46 @@ CommandResult run_durer(const std::string& arguments) {
   size_t n;
   while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
   const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+CommandResult run_durer_on_a_full_disk(const std::string& arguments, const DiskFaults& faults) {
+  const std::string command = std::string("'") + DURER_BINARY + "' " + arguments;
+  CommandResult result{-1, ""};
+  int out[2];
+  if (pipe(out) != 0) return result;
+  const pid_t child = fork();
+  if (child < 0) return result;
+  if (child == 0) {
+    std::signal(SIGXFSZ, SIG_IGN);  // inherited through exec
+    dup2(out[1], STDOUT_FILENO);
+    dup2(out[1], STDERR_FILENO);
+    close(out[0]);
+    close(out[1]);
+    if (faults.fsync_fails) {
+      setenv("LD_PRELOAD", DURER_FSYNC_FAILURE_SHIM, 1);
+      setenv("DURER_FAIL_FSYNC", "1", 1);
+      // A sanitizer build wants its runtime first among the preloaded libraries.
+      const char* asan = std::getenv("ASAN_OPTIONS");
+      setenv("ASAN_OPTIONS", (std::string(asan ? asan : "") + ":verify_asan_link_order=0").c_str(), 1);
+    }
+    const struct rlimit limit = {rlim_t(faults.max_file_bytes), rlim_t(faults.max_file_bytes)};
+    if (faults.max_file_bytes > 0 && setrlimit(RLIMIT_FSIZE, &limit) != 0) _exit(127);
+    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(out[1]);
+  std::array<char, 4096> buffer;
+  ssize_t n;
+  while ((n = read(out[0], buffer.data(), buffer.size())) != 0) {
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) break;
+    result.output.append(buffer.data(), size_t(n));
+  }
+  close(out[0]);
+  int status = 0;
+  waitpid(child, &status, 0);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
 }

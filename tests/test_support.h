@@ -22,6 +22,17 @@ struct CommandResult {
 };
 // Runs the durer executable with `arguments` (a shell-quoted string).
 CommandResult run_durer(const std::string& arguments);
+// How the file system fails durer's writes in run_durer_on_a_full_disk, as a full disk does.
+struct DiskFaults {
+  // > 0: no file may grow past this many bytes (RLIMIT_FSIZE, which binds root too). SIGXFSZ
+  // is ignored, so a write past the limit fails with EFBIG, as one on a full disk fails with
+  // ENOSPC: part of the bytes go in, then write() fails.
+  unsigned long max_file_bytes = 0;
+  // Every write() succeeds and fsync() of a file fails with ENOSPC, as on a file system that
+  // allocates blocks only at write-back (tests/fsync_failure_shim.cpp, through LD_PRELOAD).
+  bool fsync_fails = false;
+};
+CommandResult run_durer_on_a_full_disk(const std::string& arguments, const DiskFaults& faults);
 
 // A fresh empty folder under the system's temp folder.
 std::string temporary_folder(const std::string& tag);
