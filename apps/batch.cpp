@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -21,6 +22,7 @@
 #include "apps/progress_bar.h"
 #include "io/image_metadata.h"
 #include "io/image_output.h"
+#include "io/json_lines_log.h"
 #include "io/scene_loader.h"
 #include "renderer/sample_loop.h"
 #include "renderer/threading.h"
@@ -73,6 +75,15 @@ double peak_rss_megabytes() {
   struct rusage usage;
   if (getrusage(RUSAGE_SELF, &usage) != 0) return 0;
   return double(usage.ru_maxrss) / 1024.0;  // Linux reports kilobytes
+}
+
+// The memory the process holds now (VmRSS), which shows what a job kept after it finished,
+// where the peak shows only the worst moment so far. 0 where /proc is missing.
+double resident_megabytes() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmRSS:", 0) == 0) return std::strtod(line.c_str() + 6, nullptr) / 1024.0;  // kB
+  return 0;
 }
 
 // A job's frame range: [first, last] or {"start", "end"}.
@@ -322,7 +333,7 @@ class BatchProgress {
   std::string label_;
 };
 
-void log_task(std::ofstream* log, const Task& task, const Outcome& outcome) {
+void log_task(JsonLinesLog* log, const Task& task, const Outcome& outcome) {
   if (!log) return;
   json line;
   line["job"] = task.name;
@@ -333,11 +344,11 @@ void log_task(std::ofstream* log, const Task& task, const Outcome& outcome) {
   line["wall_s"] = std::round(outcome.seconds * 1000) / 1000;
   line["rays"] = outcome.rays;
   line["peak_rss_mb"] = std::round(peak_rss_megabytes() * 10) / 10;
+  line["rss_mb"] = std::round(resident_megabytes() * 10) / 10;
   line["output"] = task.outputs.empty() ? json(nullptr) : json(task.outputs.front());
   line["outputs"] = task.outputs;
   line["job_hash"] = task.hash;
-  *log << line.dump() << "\n";
-  log->flush();
+  log->append(line);
 }
 
 // Renders one task on a loaded scene whose BVH is built; throws on failure.
@@ -376,7 +387,7 @@ uint64_t render_task(const Task& task, Scene& scene, const RenderSettings& scene
   return stats.rays.total();
 }
 
-int run_tasks(std::vector<Task>& tasks, const BatchHooks& hooks, bool resume, std::ofstream* log) {
+int run_tasks(std::vector<Task>& tasks, const BatchHooks& hooks, bool resume, JsonLinesLog* log) {
   RenderSettings probe;
   if (hooks.apply_overrides) hooks.apply_overrides(probe);
   TracingThreads threads(probe.threads);
@@ -425,7 +436,12 @@ int run_tasks(std::vector<Task>& tasks, const BatchHooks& hooks, bool resume, st
                                 fmt::join(t.outputs, ", ")));
     else
       progress.line(fmt::format("durer: [{}/{}] FAILED   {}: {}", i + 1, count, t.name, o.error));
-    log_task(log, t, o);
+    // A line that cannot be written stays pending in the log and goes in with the next one.
+    try {
+      log_task(log, t, o);
+    } catch (const std::exception& e) {
+      progress.line(fmt::format("durer: error: {}", e.what()));
+    }
   };
 
   // Failures known before rendering, and skips, are reported first.
@@ -500,7 +516,9 @@ int run_tasks(std::vector<Task>& tasks, const BatchHooks& hooks, bool resume, st
       if (outcomes[i].status == Status::Failed)
         progress.line(fmt::format("  failed: {}: {}", tasks[i].name, outcomes[i].error));
   }
-  return failed > 0 ? 1 : 0;
+  const size_t unlogged = log ? log->unwritten_records() : 0;
+  if (unlogged > 0) progress.line(fmt::format("  the log {} lacks the last {} lines", log->path(), unlogged));
+  return failed > 0 || unlogged > 0 ? 1 : 0;
 }
 
 void parse_shard(const std::string& text, int& index, int& count) {
@@ -543,11 +561,8 @@ int run_batch(const BatchArguments& arguments, const BatchHooks& hooks) {
   std::vector<Task> tasks;
   for (size_t i = 0; i < all.size(); ++i)
     if (int(i % size_t(shard_count)) == shard_index) tasks.push_back(std::move(all[i]));
-  std::unique_ptr<std::ofstream> log;
-  if (!arguments.log_path.empty()) {
-    log = std::make_unique<std::ofstream>(arguments.log_path, std::ios::app);
-    if (!*log) throw std::runtime_error(arguments.log_path + ": cannot open the log");
-  }
+  std::unique_ptr<JsonLinesLog> log;
+  if (!arguments.log_path.empty()) log = std::make_unique<JsonLinesLog>(arguments.log_path);
   if (tasks.empty()) {
     fmt::print(stderr, "durer: batch: no jobs{}\n", shard_count > 1 ? " in this shard" : "");
     return 0;

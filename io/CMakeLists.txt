@@ -8,6 +8,7 @@ add_library(durer_io STATIC
   image_metadata.cpp
   image_output.cpp
   json_scene_reader.cpp
+  json_lines_log.cpp
   json_mesh_shapes.cpp
   mesh_file.cpp
   nff_reader.cpp

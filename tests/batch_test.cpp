@@ -148,4 +148,21 @@ TEST_F(Batch, AMalformedJobFailsAloneAndABadManifestFailsClearly) {
   EXPECT_NE(broken.output.find("broken.json"), std::string::npos) << broken.output;
 }
 
+TEST_F(Batch, AJobWhoseErrorQuotesBytesThatAreNotUtf8IsLoggedEscapedAndTheNextJobRuns) {
+  // A scene of raw bytes: the reader's error quotes them, and JSON holds only UTF-8.
+  std::ofstream(path("garbage.nff"), std::ios::binary) << std::string("\xff\xfe\xc3\x28 \x80\x81\n", 8);
+  std::ofstream(path("jobs.json")) << R"({"jobs": [{"name": "garbage", "scene": "garbage.nff", "output": "out/g.exr"},
+                                                  {"name": "good", "scene": "ball.json", "output": "out/good.exr"}]})";
+  const auto r = run_durer("batch '" + path("jobs.json") + "' --threads 1 --log '" + path("log.jsonl") + "'");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_TRUE(fs::exists(path("out/good.exr"))) << r.output;
+  const auto lines = log_lines("log.jsonl");
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(lines[0]["job"], "garbage");
+  EXPECT_EQ(lines[0]["status"], "failed");
+  EXPECT_NE(lines[0]["error"].get<std::string>().find("\\xff\\xfe"), std::string::npos) << lines[0].dump();
+  EXPECT_EQ(lines[1]["job"], "good");
+  EXPECT_EQ(lines[1]["status"], "ok");
+}
+
 }  // namespace

@@ -1,9 +1,9 @@
 // Disk-full fault injection: durer run with a per-file size limit (RLIMIT_FSIZE), or with
 // fsync() failing (see run_durer_on_a_full_disk), for every kind of file it writes, in render,
-// batch, spd and diff.
-// A write that does not fit is an error naming the file, with a non-zero exit; whatever the
-// file held before stays as it was, no temporary is left behind, and a batch carries on with
-// its other jobs.
+// batch, spd and diff. A write that does not fit is an error naming the file, with a non-zero
+// exit; whatever the file held before stays as it was, no temporary is left behind, and a
+// batch carries on with its other jobs, logs every one and renders the failed ones again on
+// --resume.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -136,6 +136,53 @@ TEST_F(DiskFull, render_to_tiff_fails_and_keeps_the_previous_image) {
 TEST_F(DiskFull, render_to_a_format_written_by_its_plugin_fails_and_keeps_the_previous_image) {
   expect_render_keeps_the_previous_image("a.sgi", kWritesPastTheLimitFail);
   expect_render_keeps_the_previous_image("b.sgi", kSyncFails);
+}
+
+TEST_F(DiskFull, batch_fails_the_jobs_that_do_not_fit_renders_the_rest_logs_all_and_resumes_the_failed) {
+  const fs::path manifest = dir_ / "jobs.json";
+  std::ofstream(manifest) << R"({"defaults": {"resolution": [8, 8]}, "jobs": [
+      {"name": "first", "scene": "sphere.nff", "output": "out/first.exr"},
+      {"name": "large png", "scene": "sphere.nff", "output": "out/large.png", "resolution": [256, 256]},
+      {"name": "large jpeg", "scene": "sphere.nff", "output": "out/large.jpg", "resolution": [256, 256]},
+      {"name": "last", "scene": "sphere.nff", "output": "out/last.exr"}]})";
+  const fs::path log = dir_ / "log.jsonl";
+  const std::string batch = "batch " + quoted(manifest) + " --threads 1 --log " + quoted(log);
+  const auto full = run_durer_with_file_limit(batch, kFileLimit);
+  EXPECT_EQ(full.exit_code, 1) << full.output;
+  EXPECT_NE(full.output.find("2 ok, 0 skipped, 2 failed"), std::string::npos) << full.output;
+  EXPECT_NE(full.output.find((out_ / "large.png").string()), std::string::npos) << full.output;
+  EXPECT_NE(full.output.find((out_ / "large.jpg").string()), std::string::npos) << full.output;
+  EXPECT_EQ(files_in(out_), (std::set<std::string>{"first.exr", "last.exr"})) << full.output;
+
+  std::vector<json> lines;
+  std::ifstream in(log);
+  for (std::string line; std::getline(in, line);) lines.push_back(json::parse(line));
+  ASSERT_EQ(lines.size(), 4u) << contents(log);
+  std::map<std::string, std::string> status;
+  for (const json& l : lines) status[l["job"].get<std::string>()] = l["status"].get<std::string>();
+  EXPECT_EQ(status, (std::map<std::string, std::string>{
+                        {"first", "ok"}, {"large png", "failed"}, {"large jpeg", "failed"}, {"last", "ok"}}));
+
+  const auto resumed = run_durer(batch + " --resume");
+  EXPECT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("2 ok, 2 skipped, 0 failed"), std::string::npos) << resumed.output;
+  EXPECT_EQ(files_in(out_), (std::set<std::string>{"first.exr", "large.png", "large.jpg", "last.exr"}));
+}
+
+TEST_F(DiskFull, batch_log_that_cannot_grow_is_an_error_and_keeps_whole_lines) {
+  const fs::path manifest = dir_ / "jobs.json";
+  std::ofstream(manifest) << R"({"jobs": [{"scene": "sphere.nff", "output": "out/a.exr", "resolution": [8, 8]}]})";
+  const fs::path log = dir_ / "log.jsonl";
+  // A log that a job's line (about 400 bytes) no longer fits under the limit.
+  std::string earlier;
+  while (earlier.size() + 200 < kFileLimit) earlier += R"({"job": "earlier", "status": "ok"})" "\n";
+  std::ofstream(log) << earlier;
+  const auto full =
+      run_durer_with_file_limit("batch " + quoted(manifest) + " --threads 1 --log " + quoted(log), kFileLimit);
+  EXPECT_NE(full.exit_code, 0) << full.output;
+  EXPECT_NE(full.output.find(log.string()), std::string::npos) << "names the log:\n" << full.output;
+  EXPECT_TRUE(contents(log) == earlier) << "the log lost its last line or gained half a one:\n"
+                                       << contents(log).substr(earlier.size() - 40);
 }
 
 TEST_F(DiskFull, spd_output_fails_and_keeps_the_previous_scene) {
