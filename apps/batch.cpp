@@ -108,9 +108,32 @@ const std::set<std::string>& job_keys() {
   return kKeys;
 }
 
+// An output name may hold only {scene}, {job} and {frame} (with a format spec, {frame:04d}).
+// fmt prints any other field in its own way ({nope} came out as a memory address, a new name
+// every run), so that --resume never finds the file again.
+void check_placeholders(const std::string& pattern) {
+  for (size_t i = 0; i < pattern.size(); ++i) {
+    if (pattern[i] != '{') continue;
+    if (i + 1 < pattern.size() && pattern[i + 1] == '{') {  // "{{" is a literal brace
+      ++i;
+      continue;
+    }
+    const size_t end = pattern.find('}', i);
+    const std::string field = pattern.substr(i + 1, end == std::string::npos ? std::string::npos : end - i - 1);
+    const std::string name = field.substr(0, field.find_first_of(":!"));
+    if (end == std::string::npos || field.find('{') != std::string::npos ||
+        (name != "scene" && name != "job" && name != "frame"))
+      throw std::invalid_argument(fmt::format(
+          "output pattern '{}': unknown placeholder {{{}}} (use {{scene}}, {{job}} or {{frame}}, e.g. {{frame:04d}})",
+          pattern, end == std::string::npos ? field : field.substr(0, field.find('{'))));
+    i = end;
+  }
+}
+
 std::string expand_output(const std::string& pattern, const std::string& scene_stem, const std::string& job,
                           std::optional<int> frame) {
   if (pattern.find('{') == std::string::npos) return pattern;
+  check_placeholders(pattern);
   if (!frame && pattern.find("{frame") != std::string::npos)
     throw std::invalid_argument("output '" + pattern + "' uses {frame} but the job has no frames");
   try {

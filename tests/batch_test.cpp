@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -163,6 +164,26 @@ TEST_F(Batch, AJobWhoseErrorQuotesBytesThatAreNotUtf8IsLoggedEscapedAndTheNextJo
   EXPECT_NE(lines[0]["error"].get<std::string>().find("\\xff\\xfe"), std::string::npos) << lines[0].dump();
   EXPECT_EQ(lines[1]["job"], "good");
   EXPECT_EQ(lines[1]["status"], "ok");
+}
+
+TEST_F(Batch, AnUnknownPlaceholderInAnOutputNameFailsThatJobNamingThePattern) {
+  std::ofstream(path("jobs.json")) << R"({"jobs": [
+      {"name": "typo", "scene": "ball.json", "output": "out/x_{nope}.exr"},
+      {"name": "positional", "scene": "ball.json", "output": "out/y_{}.exr"},
+      {"name": "good", "scene": "ball.json", "output": "out/{job}_{scene}_{frame:04d}.exr", "frames": [7, 7]}]})";
+  const auto r = run_durer("batch '" + path("jobs.json") + "' --threads 1");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("FAILED   typo: output pattern 'out/x_{nope}.exr': unknown placeholder {nope}"),
+            std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("FAILED   positional: output pattern 'out/y_{}.exr'"), std::string::npos) << r.output;
+  std::set<std::string> written;
+  for (const auto& entry : fs::directory_iterator(path("out"))) written.insert(entry.path().filename().string());
+  EXPECT_EQ(written, std::set<std::string>{"good_ball_0007.exr"}) << r.output;
+
+  const auto render = run_durer("render '" + path("ball.json") + "' '" + path("cone.json") + "' --threads 1 -o '" +
+                                path("out/{scene}_{nope}.exr") + "'");
+  EXPECT_EQ(render.exit_code, 1) << render.output;
+  EXPECT_NE(render.output.find("unknown placeholder {nope}"), std::string::npos) << render.output;
 }
 
 }  // namespace
