@@ -23,6 +23,9 @@ CLI::App* add_diff_command(CLI::App& app, DiffCommandArguments& a) {
   diff->add_option("--warn", t.warn, "A pixel warns if any channel's absolute error exceeds this (default 1e-06)");
   diff->add_option("--warnpercent", t.warn_percent, "WARN if more than this percentage of pixels warn (default 0)");
   diff->add_option("--hardwarn", t.hard_warn, "WARN if any channel's absolute error exceeds this (default inf)");
+  diff->add_flag("--allow-nonfinite", a.options.allow_nonfinite,
+                 "Compare NaN and infinite values as idiff does (the same in both: no error; in one: infinite "
+                 "error) instead of failing on any");
   diff->add_option("--diff-image", a.diff_image_path,
                    "Write a PNG heat map of each pixel's largest channel error / --fail (noise-aware: |z| / critical "
                    "z): black 0, blue 0.5, cyan 1, yellow 1.5, red 2 and above");
@@ -67,6 +70,9 @@ void print_stats(const DiffCommandArguments& a, const DiffResult& r) {
   fmt::print("  RMSE            {:.6g}\n", s.rmse);
   fmt::print("  relative MSE    {:.6g} (epsilon 0.01)\n", s.relative_mse);
   fmt::print("  PSNR            {:.4g} dB (peak 1)\n", s.psnr);
+  if (s.nonfinite_reference + s.nonfinite_test > 0)
+    fmt::print("  non-finite      {} in the reference, {} in the test; first: {}\n", s.nonfinite_reference,
+               s.nonfinite_test, s.first_nonfinite);
   fmt::print("  over fail       {} pixels ({:.4g}%) over {:g}; limit {:g}%, hard fail {:g}\n", s.pixels_over_fail,
              100 * s.fraction_over_fail, t.fail, t.fail_percent, t.hard_fail);
   fmt::print("  over warn       {} pixels ({:.4g}%) over {:g}; limit {:g}%, hard warn {:g}\n", s.pixels_over_warn,

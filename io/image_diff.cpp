@@ -112,20 +112,27 @@ ChannelPairing pair_channels(const LoadedImage& ref, const LoadedImage& test) {
     }
     return pairing;
   }
-  const bool reference_smaller = ref.channels < test.channels;
-  const LoadedImage& small = reference_smaller ? ref : test;
-  const LoadedImage& large = reference_smaller ? test : ref;
-  if (!subset(small.names, large.names))
+  // A test that lacks some of the reference's channels lacks part of the picture: comparing
+  // only the channels it has would pass an R-only image against an RGB reference.
+  if (test.channels < ref.channels) {
+    std::vector<std::string> missing;
+    for (const std::string& name : ref.names)
+      if (index_of(test.names, name) < 0) missing.push_back(name);
+    throw ImageDiffError(fmt::format("channel mismatch: test image {} lacks {} of the reference {} (test {}, "
+                                     "reference {})",
+                                     test.path, missing.empty() ? "channels" : join(missing), ref.path,
+                                     join(test.names), join(ref.names)));
+  }
+  if (!subset(ref.names, test.names))
     throw ImageDiffError(fmt::format(
-        "channel mismatch: reference {} has {} channels ({}), test {} has {} ({}), and the channels of one are not "
-        "all named in the other",
+        "channel mismatch: reference {} has {} channels ({}), test {} has {} ({}), and the reference's are not "
+        "all named in the test",
         ref.path, ref.channels, join(ref.names), test.path, test.channels, join(test.names)));
-  by_name(small.names);
+  by_name(ref.names);
   std::vector<std::string> extra;
-  for (const std::string& name : large.names)
-    if (index_of(small.names, name) < 0) extra.push_back(name);
-  pairing.note = fmt::format("compared {}; {} only in the {}", join(small.names), join(extra),
-                             reference_smaller ? "test" : "reference");
+  for (const std::string& name : test.names)
+    if (index_of(ref.names, name) < 0) extra.push_back(name);
+  pairing.note = fmt::format("compared {}; {} only in the test", join(ref.names), join(extra));
   return pairing;
 }
 
@@ -153,6 +160,36 @@ double two_sided_critical_z(double alpha) {
 double sidak_level(double a, double k) { return -std::expm1(std::log1p(-a) / k); }
 
 std::string percent(double fraction) { return fmt::format("{:.4g}%", 100.0 * fraction); }
+
+// A NaN threshold compares false with every error, so it would pass any image.
+void check_thresholds(const DiffThresholds& t) {
+  const auto error_limit = [](float value, const char* option) {
+    if (!(std::isfinite(value) && value >= 0))
+      throw std::invalid_argument(fmt::format("{} must be a finite number >= 0, got {}", option, value));
+  };
+  const auto percentage = [](float value, const char* option) {
+    if (!(value >= 0 && value <= 100))
+      throw std::invalid_argument(fmt::format("{} must be a percentage in [0, 100], got {}", option, value));
+  };
+  // The hard limits may be infinite: that is their default, no hard limit.
+  const auto hard_limit = [](float value, const char* option) {
+    if (!(value >= 0))
+      throw std::invalid_argument(fmt::format("{} must be a number >= 0 (inf: no hard limit), got {}", option, value));
+  };
+  error_limit(t.fail, "--fail");
+  percentage(t.fail_percent, "--failpercent");
+  hard_limit(t.hard_fail, "--hardfail");
+  error_limit(t.warn, "--warn");
+  percentage(t.warn_percent, "--warnpercent");
+  hard_limit(t.hard_warn, "--hardwarn");
+}
+
+std::string nonfinite_summary(const DiffStats& s) {
+  const size_t count = s.nonfinite_reference + s.nonfinite_test;
+  return fmt::format("{} non-finite value{} ({} in the reference, {} in the test; first: {}); --allow-nonfinite "
+                     "compares them as idiff does",
+                     count, count == 1 ? "" : "s", s.nonfinite_reference, s.nonfinite_test, s.first_nonfinite);
+}
 
 void run_noise_test(const LoadedImage& ref, const LoadedImage& test, const ChannelPairing& pairing,
                     const DiffOptions& options, DiffResult& result) {
@@ -320,6 +357,7 @@ DiffResult compare_images(const std::string& reference_path, const std::string& 
   if (ref.width == 0 || ref.height == 0) throw ImageDiffError(fmt::format("reference image {} is empty", ref.path));
   const ChannelPairing pairing = pair_channels(ref, test);
   const DiffThresholds& th = options.thresholds;
+  check_thresholds(th);
 
   DiffResult result;
   DiffStats& s = result.stats;
@@ -339,6 +377,15 @@ DiffResult compare_images(const std::string& reference_path, const std::string& 
     for (int c = 0; c < s.channels; ++c) {
       const float r = ref.at(p, pairing.reference[c]);
       const float t = test.at(p, pairing.test[c]);
+      for (const auto& [value, image, count] : {std::tuple{r, "reference", &s.nonfinite_reference},
+                                                std::tuple{t, "test", &s.nonfinite_test}}) {
+        if (std::isfinite(value)) continue;
+        if (s.nonfinite_reference + s.nonfinite_test == 0)
+          s.first_nonfinite = fmt::format("{} at ({}, {}, {}) in the {}",
+                                          std::isnan(value) ? "NaN" : (value > 0 ? "inf" : "-inf"), p % ref.width,
+                                          p / ref.width, pairing.names[c], image);
+        ++*count;
+      }
       const double e = channel_error(r, t);
       sum_abs += e;
       sum_sq += e * e;
@@ -366,15 +413,23 @@ DiffResult compare_images(const std::string& reference_path, const std::string& 
   s.fraction_over_warn = double(s.pixels_over_warn) / double(s.pixels);
 
   const bool hard_failed = s.max_abs_error > th.hard_fail;
+  // A NaN or an infinity is a broken render, whatever the thresholds say about one pixel.
+  const bool nonfinite_fails = !options.allow_nonfinite && s.nonfinite_reference + s.nonfinite_test > 0;
   if (options.noise_aware) {
     run_noise_test(ref, test, pairing, options, result);
-    const bool failed = s.noise.per_pixel_rejects || s.noise.bias_rejects || hard_failed;
+    const bool failed = s.noise.per_pixel_rejects || s.noise.bias_rejects || hard_failed || nonfinite_fails;
     result.verdict = failed ? DiffVerdict::Fail : DiffVerdict::Pass;
-    result.summary_line = std::string(verdict_name(result.verdict)) + ": " + noise_summary(s, options);
+    result.summary_line = std::string(verdict_name(result.verdict)) + ": " +
+                          (nonfinite_fails ? nonfinite_summary(s) + "; " : "") + noise_summary(s, options);
     if (hard_failed) result.summary_line += fmt::format("; max error {:.4g} over hard fail {:g}", s.max_abs_error, th.hard_fail);
     return result;
   }
   const double npixels = double(s.pixels);
+  if (nonfinite_fails) {
+    result.verdict = DiffVerdict::Fail;
+    result.summary_line = "FAIL: " + nonfinite_summary(s) + "; " + threshold_summary(s, th);
+    return result;
+  }
   if (double(s.pixels_over_fail) > th.fail_percent / 100.0 * npixels || hard_failed) {
     result.verdict = DiffVerdict::Fail;
   } else if (double(s.pixels_over_warn) > th.warn_percent / 100.0 * npixels || s.max_abs_error > th.hard_warn) {
@@ -439,6 +494,9 @@ void write_diff_html(const DiffResult& result, const DiffOptions& options, const
   row("RMSE", fmt::format("{:.6g}", s.rmse));
   row("relative MSE (epsilon 0.01)", fmt::format("{:.6g}", s.relative_mse));
   row("PSNR (peak 1)", fmt::format("{:.4g} dB", s.psnr));
+  if (s.nonfinite_reference + s.nonfinite_test > 0)
+    row("non-finite values", fmt::format("{} in the reference, {} in the test; first: {}", s.nonfinite_reference,
+                                         s.nonfinite_test, s.first_nonfinite));
   row("pixels over fail", fmt::format("{} ({}) over {:g}; limit {:g}%, hard fail {:g}", s.pixels_over_fail,
                                       percent(s.fraction_over_fail), t.fail, t.fail_percent, t.hard_fail));
   row("pixels over warn", fmt::format("{} ({}) over {:g}; limit {:g}%, hard warn {:g}", s.pixels_over_warn,

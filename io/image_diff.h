@@ -9,9 +9,12 @@
 //     FAIL  if (#failing pixels) > fail_percent/100 * P  or  max error > hard_fail
 //     WARN  else if (#warning pixels) > warn_percent/100 * P  or  max error > hard_warn
 //     PASS  otherwise.
-//   Non-finite values: a channel where both images hold NaN, or both the same infinity,
-//   has error 0; where only one is non-finite (or the infinities differ) the error is +inf.
-//   These are the rules of idiff up to OIIO 2.3. idiff 2.4+ (Debian's 2.4.7 included) first
+//   Non-finite values: any NaN or infinity in a compared channel of either image FAILs the
+//   comparison (both modes), since a render that produced one is broken even where a single
+//   pixel would stay under fail_percent. With allow_nonfinite they are compared instead: a
+//   channel where both images hold NaN, or both the same infinity, has error 0; where only one
+//   is non-finite (or the infinities differ) the error is +inf. These are the rules of idiff up
+//   to OIIO 2.3. idiff 2.4+ (Debian's 2.4.7 included) first
 //   PASSes any comparison with at most -allowfailures (default 0) failing pixels, skipping
 //   the warn and hard-fail checks; durer does not. With hard_fail >= fail (the defaults)
 //   the FAIL verdicts agree; durer then reports WARN where idiff 2.4 says PASS.
@@ -82,6 +85,7 @@ struct DiffThresholds {
 
 struct DiffOptions {
   DiffThresholds thresholds;
+  bool allow_nonfinite = false;   // compare NaN and infinities (idiff's rules) instead of failing
   bool noise_aware = false;       // decide by the z-tests above instead of the thresholds
   double false_alarm_rate = 0.01; // probability that a correct render fails, whole image
   std::string variance_path;      // required in noise-aware mode
@@ -120,6 +124,8 @@ struct DiffStats {
   int channels = 0;                        // channels compared
   std::vector<std::string> channel_names;  // the reference's names of the compared channels
   std::string channel_note;                // how channels were paired, when not one to one by name
+  size_t nonfinite_reference = 0, nonfinite_test = 0;  // NaN or infinite values in compared channels
+  std::string first_nonfinite;             // "NaN at (x, y, G) in the test", the first in scan order
   NoiseTestStats noise;
 };
 
@@ -138,10 +144,13 @@ const char* verdict_name(DiffVerdict verdict);  // "PASS", "WARN", "FAIL"
 
 // Reads both images (any format OpenImageIO reads; first subimage, as float) and compares
 // them. Channels: with equal counts they are paired by name when the names are the same
-// set, else by position (as idiff); with different counts, the channels of the image with
-// fewer must all be named in the other (RGB against RGBA compares R, G, B), else it is an
-// error. Throws ImageDiffError for unreadable files, different sizes, unpairable channels
-// or a bad variance image; std::invalid_argument for inconsistent options.
+// set, else by position (as idiff); a test with more channels than the reference must name
+// all of the reference's (an RGB reference against an RGBA test compares R, G, B); a test
+// with fewer lacks some of the picture, which is an error. Throws ImageDiffError for
+// unreadable files, different sizes, unpairable or missing channels or a bad variance image;
+// std::invalid_argument for inconsistent options and thresholds that are NaN, negative,
+// infinite (fail and warn; the hard limits may be infinite, their default) or percentages
+// outside [0, 100].
 DiffResult compare_images(const std::string& reference_path, const std::string& test_path,
                           const DiffOptions& options = {});
 

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include <OpenImageIO/imageio.h>
@@ -264,6 +266,60 @@ TEST_F(ImageDiff, different_channel_counts_are_an_error_unless_the_names_pair_up
   EXPECT_EQ(r.verdict, DiffVerdict::Pass);
   EXPECT_EQ(r.stats.channels, 3);
   EXPECT_NE(r.stats.channel_note.find("A only in the test"), std::string::npos) << r.stats.channel_note;
+}
+
+TEST_F(ImageDiff, a_test_image_lacking_channels_of_the_reference_is_an_error) {
+  const std::string rgb = save("rgb.exr", TestImage(8, 8, 0.5f));
+  const std::string red = save("r.exr", TestImage(8, 8, 0.5f, {"R"}));
+  const std::string rgba = save("rgba.exr", TestImage(8, 8, 0.5f, {"R", "G", "B", "A"}));
+  for (const auto& [reference, test] : {std::pair{rgb, red}, std::pair{rgba, rgb}}) {
+    const auto cli = durer::testing::run_durer("diff " + quoted(reference) + " " + quoted(test));
+    EXPECT_EQ(cli.exit_code, 2) << cli.output;
+    EXPECT_NE(cli.output.find("test image " + test + " lacks"), std::string::npos) << cli.output;
+  }
+}
+
+TEST_F(ImageDiff, non_finite_values_fail_unless_allowed) {
+  TestImage ref(20, 10, 0.5f);
+  TestImage one_nan = ref;
+  one_nan.at(3, 2, 1) = NAN;  // one pixel of 200: under --failpercent 1
+  TestImage inf_ref = ref;
+  inf_ref.at(5, 5, 0) = INFINITY;
+  const std::string r = save("ref.exr", ref), nan_test = save("nan.exr", one_nan), inf = save("inf.exr", inf_ref);
+  for (const auto& [reference, test, where] : {std::tuple{r, nan_test, "NaN at (3, 2, G) in the test"},
+                                               std::tuple{inf, r, "inf at (5, 5, R) in the reference"},
+                                               std::tuple{nan_test, nan_test, "NaN at (3, 2, G) in the reference"}}) {
+    const auto cli = durer::testing::run_durer("diff " + quoted(reference) + " " + quoted(test));
+    EXPECT_EQ(cli.exit_code, 1) << cli.output;
+    EXPECT_NE(cli.output.find(std::string("FAIL: ")), std::string::npos) << cli.output;
+    EXPECT_NE(cli.output.find(where), std::string::npos) << cli.output;
+  }
+  const DiffResult counted = compare_images(r, nan_test);
+  EXPECT_EQ(counted.verdict, DiffVerdict::Fail);
+  EXPECT_EQ(counted.stats.nonfinite_reference, 0u);
+  EXPECT_EQ(counted.stats.nonfinite_test, 1u);
+  // Allowed, they are compared as idiff compares them: NaN against NaN is no error.
+  const auto same = durer::testing::run_durer("diff --allow-nonfinite " + quoted(nan_test) + " " + quoted(nan_test));
+  EXPECT_EQ(same.exit_code, 0) << same.output;
+  EXPECT_NE(same.output.find("PASS"), std::string::npos) << same.output;
+  const auto one = durer::testing::run_durer("diff --allow-nonfinite " + quoted(r) + " " + quoted(nan_test));
+  EXPECT_EQ(one.exit_code, 0) << one.output;
+  EXPECT_NE(one.output.find("WARN"), std::string::npos) << one.output;
+}
+
+TEST_F(ImageDiff, thresholds_that_are_not_finite_numbers_are_errors_naming_the_option) {
+  const std::string a = save("a.exr", TestImage(8, 8, 0.5f));
+  DiffOptions nan_fail;
+  nan_fail.thresholds.fail = NAN;
+  EXPECT_THROW(compare_images(a, a, nan_fail), std::invalid_argument);
+  for (const char* option : {"--fail nan", "--fail inf", "--fail -1", "--failpercent nan", "--failpercent 101",
+                             "--warn nan", "--warnpercent -0.5", "--hardfail nan", "--hardwarn nan"}) {
+    const auto cli = durer::testing::run_durer(std::string("diff ") + option + " " + quoted(a) + " " + quoted(a));
+    EXPECT_EQ(cli.exit_code, 2) << option << ": " << cli.output;
+    const std::string name = std::string(option).substr(0, std::string(option).find(' '));
+    EXPECT_NE(cli.output.find(name), std::string::npos) << option << ": " << cli.output;
+    EXPECT_EQ(cli.output.find("PASS"), std::string::npos) << option << ": " << cli.output;
+  }
 }
 
 TEST_F(ImageDiff, unreadable_files_are_an_error) {
