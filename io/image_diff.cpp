@@ -349,6 +349,7 @@ std::string html_escape(const std::string& text) {
 
 DiffResult compare_images(const std::string& reference_path, const std::string& test_path,
                           const DiffOptions& options) {
+  check_thresholds(options.thresholds);
   const LoadedImage ref = read_image_as_float(reference_path, "reference");
   const LoadedImage test = read_image_as_float(test_path, "test");
   if (ref.width != test.width || ref.height != test.height)
@@ -357,7 +358,6 @@ DiffResult compare_images(const std::string& reference_path, const std::string& 
   if (ref.width == 0 || ref.height == 0) throw ImageDiffError(fmt::format("reference image {} is empty", ref.path));
   const ChannelPairing pairing = pair_channels(ref, test);
   const DiffThresholds& th = options.thresholds;
-  check_thresholds(th);
 
   DiffResult result;
   DiffStats& s = result.stats;
