@@ -1,5 +1,6 @@
 #include "apps/batch.h"
 
+#include <malloc.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -84,6 +85,16 @@ double resident_megabytes() {
   for (std::string line; std::getline(status, line);)
     if (line.rfind("VmRSS:", 0) == 0) return std::strtod(line.c_str() + 6, nullptr) / 1024.0;  // kB
   return 0;
+}
+
+// Hands the memory a finished scene freed back to the system before the next one loads:
+// glibc keeps freed heap memory in its arenas (one per thread that allocated) for reuse, and
+// the next scene's allocations reuse only part of it. Five glTF scenes at 64^2, smallest
+// first, peaked at 591 MB without this and 568 MB with it (the largest alone: 532 MB).
+void release_freed_memory() {
+#ifdef __GLIBC__
+  malloc_trim(0);
+#endif
 }
 
 // A job's frame range: [first, last] or {"start", "end"}.
@@ -524,6 +535,9 @@ int run_tasks(std::vector<Task>& tasks, const BatchHooks& hooks, bool resume, Js
       progress.end(work);
       report(i);
     }
+    intersector.reset();
+    scene.reset();
+    release_freed_memory();
   }
 
   int ok = 0, skipped = 0, failed = 0;

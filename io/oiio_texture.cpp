@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cstring>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <vector>
@@ -24,18 +25,34 @@ struct DecodedImage {
   std::vector<float> rgba;
 };
 
-// Decoded images by key. The texture cache opens them by name through MemoryImageInput;
-// they stay for the life of the process, as the cache's own copies do.
+// A decoded image in the texture cache under `name`, for as long as a texture samples it:
+// the textures made from it own it, and the last one to go takes the image's pixels and the
+// cache's tiles of it along (a batch kept every scene's textures for the life of the process,
+// and grew by each textured scene it loaded).
+struct CachedImage {
+  CachedImage(std::string name, DecodedImage decoded)
+      : name(std::move(name)), pixels(std::make_shared<const DecodedImage>(std::move(decoded))) {}
+  ~CachedImage();
+  CachedImage(const CachedImage&) = delete;
+  CachedImage& operator=(const CachedImage&) = delete;
+
+  const std::string name;
+  // Shared with the cache's open MemoryImageInput, which the invalidation closes.
+  const std::shared_ptr<const DecodedImage> pixels;
+};
+
+// The images by name, for the texture cache to open through MemoryImageInput; only those
+// some texture still uses are found.
 std::mutex registry_mutex;
-std::map<std::string, std::shared_ptr<const DecodedImage>>& registry() {
-  static std::map<std::string, std::shared_ptr<const DecodedImage>> images;
+std::map<std::string, std::weak_ptr<CachedImage>>& registry() {
+  static std::map<std::string, std::weak_ptr<CachedImage>> images;
   return images;
 }
 
-std::shared_ptr<const DecodedImage> registered(const std::string& key) {
+std::shared_ptr<CachedImage> registered(const std::string& name) {
   std::lock_guard<std::mutex> lock(registry_mutex);
-  const auto it = registry().find(key);
-  return it == registry().end() ? nullptr : it->second;
+  const auto it = registry().find(name);
+  return it == registry().end() ? nullptr : it->second.lock();
 }
 
 // OIIO's documented way to give its ImageCache an image that is not a file: a custom
@@ -44,8 +61,9 @@ class MemoryImageInput final : public OIIO::ImageInput {
  public:
   const char* format_name() const override { return "durer_memory"; }
   bool open(const std::string& name, OIIO::ImageSpec& newspec) override {
-    image_ = registered(name);
-    if (!image_) return false;
+    const std::shared_ptr<CachedImage> cached = registered(name);
+    if (!cached) return false;
+    image_ = cached->pixels;
     m_spec = OIIO::ImageSpec(image_->width, image_->height, 4, OIIO::TypeDesc::FLOAT);
     m_spec.alpha_channel = 3;
     newspec = m_spec;
@@ -69,8 +87,16 @@ class MemoryImageInput final : public OIIO::ImageInput {
 OIIO::ImageInput* create_memory_input() { return new MemoryImageInput; }
 
 // durer's own cache and texture system (not OIIO's shared ones, which a host application
-// may configure differently); they live until the process exits.
+// may configure differently); they live until the process exits. A batch does not destroy
+// and re-create them between scenes: with OIIO 2.4.7 that aborted at exit now and then
+// ("decr_tiles: Assertion 'm_mem_used >= 0' failed"), the render threads' per-thread cache
+// records outliving the cache they belonged to. Each image is invalidated instead.
 struct TextureCache {
+  TextureCache() {
+    // 64 x 64 tiles of the memory images instead of one tile each: every thread's micro-cache
+    // keeps its last two tiles until it next looks a texture up, which must not be whole images.
+    cache->attribute("autotile", 64);
+  }
   OIIO::ImageCache* cache = OIIO::ImageCache::create(false);
   OIIO::TextureSystem* system = OIIO::TextureSystem::create(false, cache);
 };
@@ -78,6 +104,16 @@ struct TextureCache {
 TextureCache& texture_cache() {
   static TextureCache instance;
   return instance;
+}
+
+CachedImage::~CachedImage() {
+  {
+    std::lock_guard<std::mutex> lock(registry_mutex);
+    const auto it = registry().find(name);
+    if (it != registry().end() && it->second.expired()) registry().erase(it);
+  }
+  // Drops the cache's tiles of the image and closes its MemoryImageInput.
+  texture_cache().cache->invalidate(OIIO::ustring(name), true);
 }
 
 // sRGB's transfer function (IEC 61966-2-1), encoded to linear: OCIO's exponent-with-linear
@@ -138,8 +174,9 @@ OIIO::TextureOpt::Wrap oiio_wrap(TextureSampling::Wrap w) {
 
 class OiioTexture final : public Texture {
  public:
-  OiioTexture(OIIO::TextureSystem* system, OIIO::TextureSystem::TextureHandle* handle, const TextureSampling& s)
-      : system_(system), handle_(handle) {
+  OiioTexture(std::shared_ptr<CachedImage> image, OIIO::TextureSystem* system,
+              OIIO::TextureSystem::TextureHandle* handle, const TextureSampling& s)
+      : image_(std::move(image)), system_(system), handle_(handle) {
     options_.swrap = oiio_wrap(s.wrap_s);
     options_.twrap = oiio_wrap(s.wrap_t);
     options_.interpmode = s.nearest ? OIIO::TextureOpt::InterpClosest : OIIO::TextureOpt::InterpBilinear;
@@ -155,6 +192,7 @@ class OiioTexture final : public Texture {
   }
 
  private:
+  std::shared_ptr<CachedImage> image_;
   OIIO::TextureSystem* system_;
   OIIO::TextureSystem::TextureHandle* handle_;
   OIIO::TextureOpt options_;
@@ -166,18 +204,20 @@ std::shared_ptr<const Texture> texture_from_encoded_image(const std::string& key
                                                            const unsigned char* data, size_t size, bool srgb,
                                                            const TextureSampling& sampling) {
   const std::string name = "durer-memory:" + key + (srgb ? ":srgb" : ":data");
-  if (!registered(name)) {
-    auto image = std::make_shared<DecodedImage>(decode(name_hint, data, size));
-    if (srgb) decode_srgb(*image);
+  std::shared_ptr<CachedImage> image = registered(name);
+  if (!image) {
+    DecodedImage decoded = decode(name_hint, data, size);
+    if (srgb) decode_srgb(decoded);
+    image = std::make_shared<CachedImage>(name, std::move(decoded));
     std::lock_guard<std::mutex> lock(registry_mutex);
-    registry().emplace(name, std::move(image));
+    registry()[name] = image;
   }
   TextureCache& tc = texture_cache();
   const OIIO::ustring uname(name);
   tc.cache->add_file(uname, create_memory_input);
   OIIO::TextureSystem::TextureHandle* handle = tc.system->get_texture_handle(uname);
   if (!handle) throw std::runtime_error("the texture cache cannot open " + name_hint);
-  return std::make_shared<OiioTexture>(tc.system, handle, sampling);
+  return std::make_shared<OiioTexture>(std::move(image), tc.system, handle, sampling);
 }
 
 }  // namespace durer

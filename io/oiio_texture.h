@@ -18,7 +18,9 @@ struct TextureSampling {
 // extension that picks the format) and returns it as a texture. `srgb`: the image holds
 // sRGB-encoded colour (glTF baseColor and emissive), which is decoded to linear before
 // filtering, by OpenColorIO's sRGB curve; otherwise the values are data and are kept.
-// `key` names the image for the texture cache; decoding the same key again reuses it.
+// `key` names the image for the texture cache; decoding the same key again reuses it while a
+// texture made from it lives. The decoded image, and the cache's tiles of it, are freed with
+// the last texture made from it.
 // Throws std::runtime_error when the image cannot be decoded.
 std::shared_ptr<const Texture> texture_from_encoded_image(const std::string& key, const std::string& name_hint,
                                                            const unsigned char* data, size_t size, bool srgb,

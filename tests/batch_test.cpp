@@ -3,11 +3,13 @@
 // job hash in the image metadata, the JSON-lines log, --shard, and `durer render a b`.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -184,6 +186,41 @@ TEST_F(Batch, AnUnknownPlaceholderInAnOutputNameFailsThatJobNamingThePattern) {
                                 path("out/{scene}_{nope}.exr") + "'");
   EXPECT_EQ(render.exit_code, 1) << render.output;
   EXPECT_NE(render.output.find("unknown placeholder {nope}"), std::string::npos) << render.output;
+}
+
+// A batch frees each scene and its textures, and the texture cache's copies of them, before it
+// loads the next: these five textured glTF scenes at 64^2, smallest first (so that what one
+// scene keeps adds to the next), peaked at 1,324 MB in one batch when none alone needed more
+// than 583 MB.
+TEST_F(Batch, FiveGltfScenesInOneBatchPeakBelowOnePointTwoTimesTheLargestAlone) {
+  const std::string shared = durer::testing::shared_dir();
+  if (shared.empty() || !fs::is_directory(fs::path(shared) / "gltf")) GTEST_SKIP() << "no ../shared/gltf";
+  const fs::path gltf = fs::path(shared) / "gltf";
+  const std::vector<fs::path> scenes = {gltf / "ClearcoatWicker/glTF-Binary/ClearcoatWicker.glb",
+                                        gltf / "TransmissionTest/TransmissionTest.glb",
+                                        gltf / "NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb",
+                                        gltf / "AlphaBlendModeTest/glTF-Binary/AlphaBlendModeTest.glb",
+                                        gltf / "DamagedHelmet/glTF-Binary/DamagedHelmet.glb"};
+  auto manifest = [&](const std::vector<fs::path>& paths, const std::string& name) {
+    json jobs = json::array();
+    for (const fs::path& p : paths) jobs.push_back({{"scene", p.string()}, {"output", "out/{scene}.exr"}});
+    std::ofstream(path(name)) << json{{"defaults", {{"resolution", {64, 64}}}}, {"jobs", jobs}}.dump();
+    return path(name);
+  };
+  auto peak_megabytes = [&](const std::string& manifest_path, const std::string& log) {
+    const auto r = run_durer("batch '" + manifest_path + "' --threads 2 --log '" + path(log) + "'");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    const auto lines = log_lines(log);
+    return lines.empty() ? 0.0 : lines.back()["peak_rss_mb"].get<double>();
+  };
+  double largest_alone = 0;
+  for (size_t i = 0; i < scenes.size(); ++i) {
+    const std::string n = std::to_string(i);
+    largest_alone = std::max(largest_alone, peak_megabytes(manifest({scenes[i]}, "alone" + n + ".json"), "alone" + n + ".jsonl"));
+  }
+  const double batch = peak_megabytes(manifest(scenes, "five.json"), "five.jsonl");
+  EXPECT_GT(largest_alone, 0.0);
+  EXPECT_LE(batch, 1.2 * largest_alone) << "batch " << batch << " MB, largest scene alone " << largest_alone << " MB";
 }
 
 }  // namespace
