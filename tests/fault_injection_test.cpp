@@ -197,6 +197,14 @@ TEST_F(DiskFull, spd_output_fails_and_keeps_the_previous_scene) {
   EXPECT_EQ(files_in(out_), std::set<std::string>{"balls.nff"});
 }
 
+// /dev/full refuses every write with ENOSPC.
+TEST_F(DiskFull, spd_to_a_full_standard_output_fails) {
+  ASSERT_TRUE(fs::exists("/dev/full"));
+  const auto full = run_durer_on_a_full_disk("spd balls --size 1 > /dev/full", DiskFaults{});
+  EXPECT_EQ(full.exit_code, 1) << full.output;
+  EXPECT_NE(full.output.find("standard output"), std::string::npos) << full.output;
+}
+
 class DiskFullDiff : public DiskFull {
  protected:
   // Grey with uniform noise of +-0.02: two of them differ by up to 0.04, so their heat map
