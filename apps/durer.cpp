@@ -1,4 +1,5 @@
 // The durer command line: render, trace, spd, diff, batch.
+#include <csignal>
 #include <filesystem>
 #include <functional>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include "apps/progress_bar.h"
 #include "apps/render_assembly.h"
 #include "apps/ray_tree_json.h"
+#include "io/atomic_file.h"
 #include "io/image_output.h"
 #include "io/scene_error.h"
 #include "io/scene_loader.h"
@@ -306,6 +308,7 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
   RenderProvenance provenance;
   provenance.scene = scene_path.empty() ? "<default scene>" : scene_path;
   provenance.scene_hash = scene_file_hash(scene_path);
+  provenance.inputs = input_files_record(scene.input_files);
   provenance.threads = threads.thread_count();
   Render render;
   {
@@ -384,16 +387,12 @@ int run_spd(const std::string& name, std::optional<int> size, const std::string&
   const int n = size ? *size : spd::default_size(name);
   if (output.empty() || output == "-") {
     spd::write_spd_scene(name, n, std::cout);
+    if (!std::cout.flush()) throw std::runtime_error("standard output: cannot write the scene");
     return 0;
   }
-  std::stringstream text;
+  std::ostringstream text;
   spd::write_spd_scene(name, n, text);
-  const std::string temporary = output + ".tmp";
-  {
-    std::ofstream out(temporary);
-    if (!(out << text.rdbuf())) throw std::runtime_error(output + ": cannot write");
-  }
-  fs::rename(temporary, output);
+  write_file_atomically(output, text.str());
   return 0;
 }
 
@@ -494,6 +493,9 @@ int main(int argc, char** argv) {
   // spd's NFF), so that it can be piped.
   spdlog::set_default_logger(spdlog::stderr_logger_st("durer"));
   spdlog::set_pattern("durer: %l: %v");
+  // A file-size limit (ulimit -f) then fails the write that passes it (EFBIG), which is
+  // reported for that file like a full disk, instead of killing the process mid-batch.
+  std::signal(SIGXFSZ, SIG_IGN);
   try {
     if (*render && scene_paths.size() > 1 && !variance_path.empty())
       throw std::invalid_argument("--variance-image takes one scene");

@@ -86,7 +86,7 @@ ImageMetadata render_metadata(const RenderSettings& s, const Intersector& backen
   if (!provenance.job.empty()) m["durer:job"] = provenance.job;
   if (!provenance.job_hash.empty()) m["durer:job_hash"] = provenance.job_hash;
   if (!provenance.frame.empty()) m["durer:frame"] = provenance.frame;
-  if (!provenance.inputs.empty()) m["durer:inputs"] = provenance.inputs;
+  m["durer:inputs"] = provenance.inputs.empty() ? "{}" : provenance.inputs;
   m["durer:integrator"] = integrator_name(s.integrator);
   m["durer:spp"] = std::to_string(s.samples_per_pixel);
   m["durer:seed"] = std::to_string(s.seed);
