@@ -17,7 +17,13 @@ namespace durer {
 
 namespace {
 constexpr const char* kVersion = kDurerVersion;
+
+// The camera as the scene, the job or the command line left it: an error names the scene.
+void validate_camera(const Scene& scene) {
+  if (const std::string e = camera_error(scene.camera); !e.empty())
+    throw std::invalid_argument((scene.source.empty() ? std::string() : scene.source + ": ") + e);
 }
+}  // namespace
 
 std::unique_ptr<Intersector> make_backend(const Scene& scene, const BackendChoice& choice) {
   if (choice.backend == "naive") {
@@ -119,6 +125,7 @@ ImageMetadata render_metadata(const RenderSettings& s, const Intersector& backen
 Render render_scene(const Scene& scene, const RenderSettings& settings, const Intersector& backend,
                     const RenderProvenance& provenance, const ProgressCallback& progress, bool with_sample_variance) {
   validate_render_settings(settings);
+  validate_camera(scene);
   const std::unique_ptr<Integrator> integrator = make_integrator(scene, backend, settings);
   Render r;
   r.spectral = renders_spectrally(scene, settings);
@@ -132,6 +139,7 @@ TracedSample trace_pixel_sample(const Scene& scene, const Intersector& backend, 
                                 RayTreeNode& tree) {
   const RenderSettings& s = scene.settings;
   validate_render_settings(s);
+  validate_camera(scene);
   if (px < 0 || py < 0 || px >= s.width || py >= s.height)
     throw std::invalid_argument(fmt::format("pixel ({}, {}) is outside the {}x{} image", px, py, s.width, s.height));
   if (sample < 0 || sample >= s.samples_per_pixel)

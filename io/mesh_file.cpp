@@ -6,6 +6,7 @@
 #include "io/obj_reader.h"
 #include "io/ply_reader.h"
 #include "io/scene_error.h"
+#include "io/scene_limits.h"
 
 namespace fs = std::filesystem;
 
@@ -66,6 +67,11 @@ Scene mesh_file_scene(const std::string& path) {
   scene.meshes.push_back(triangulate(std::move(file.mesh), material));
   scene.finalize();
   const Bounds3 bounds = scene.bounds();
+  // The readers' limit on every number (io/scene_limits.h): beyond it the default view's
+  // arithmetic overflows and its rays are not finite.
+  if (!bounds.empty() && !(max_abs_component(bounds.lower) <= kMaxSceneNumber &&
+                           max_abs_component(bounds.upper) <= kMaxSceneNumber))
+    throw SceneError(path, 0, "vertex coordinates reach beyond 1e17 (or are not finite)");
   scene.camera = camera_framing(bounds, scene.settings.width, scene.settings.height);
   scene.point_lights = thumbnail_light_rig(bounds, scene.camera);
   return scene;

@@ -7,6 +7,35 @@
 
 namespace durer {
 
+std::string camera_error(const CameraDesc& c) {
+  auto finite = [](const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
+  if (!finite(c.from)) return "camera.from is not finite";
+  if (!finite(c.at)) return "camera.at is not finite";
+  if (!finite(c.up)) return "camera.up is not finite";
+  // As for every number of a scene (io/scene_limits.h): Embree takes ray origins only up to
+  // 1.8e18 per component, and a view from so far sees the scene as less than a pixel.
+  if (!(max_abs_component(c.from) <= 1e17f)) return "camera.from is beyond 1e17";
+  if (!(max_abs_component(c.at) <= 1e17f)) return "camera.at is beyond 1e17";
+  const Vec3 view = c.at - c.from;
+  if (!finite(view) || !(length(view) > 0)) return "camera.at coincides with camera.from";
+  const Vec3 forward = normalize(view);
+  const float up_length = length(c.up);
+  if (!(up_length > 0) || !std::isfinite(up_length)) return "camera.up is zero";
+  // Parallel to the view (to float's precision): no "up" to orient the image by.
+  if (!(length(cross(forward, c.up / up_length)) > 1e-6f)) return "camera.up is parallel to the view direction";
+  // The view must survive the subtraction: `from` so far out that `at - from` rounds away the
+  // scene's own extent leaves a direction but no picture of it.
+  if (!finite(forward) || std::fabs(length(forward) - 1.0f) > 1e-3f) return "camera.from and camera.at are too far apart";
+  const float max_fov = c.projection == Projection::Perspective ? 179.0f : 360.0f;
+  if (!(c.fov_degrees > 0 && c.fov_degrees <= max_fov))
+    return "camera.fov must be in (0, " + std::to_string(int(max_fov)) + "] degrees for this projection";
+  if (!(c.aperture_radius >= 0) || !std::isfinite(c.aperture_radius)) return "camera.aperture_radius must not be negative";
+  if (!(c.focal_distance > 0) || !std::isfinite(c.focal_distance)) return "camera.focal_distance must be positive";
+  if (!std::isfinite(c.hither) || c.hither < 0) return "camera.hither must not be negative";
+  if (!std::isfinite(c.dome_tilt_degrees)) return "camera.dome_tilt is not finite";
+  return "";
+}
+
 Camera::Camera(const CameraDesc& desc, int width, int height) : desc_(desc), width_(width), height_(height) {
   eye_ = desc.from;
   forward_ = normalize(desc.at - desc.from);

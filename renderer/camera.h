@@ -1,6 +1,8 @@
 // Cameras: a description read from the scene, and the projections built from it.
 #pragma once
 
+#include <string>
+
 #include "renderer/ray.h"
 #include "renderer/vector.h"
 
@@ -26,6 +28,12 @@ struct CameraDesc {
   float focal_distance = 1.0f;   // distance along the view direction that is in focus
   float dome_tilt_degrees = 20.0f;  // Dome: how far the fisheye axis is tilted above `at`
 };
+
+// Why a camera cannot form an image ("" when it can), naming the key at fault: `from` and
+// `at` coinciding, `up` zero or along the view, a field of view outside the projection's
+// range, a lens that is not one, numbers that are not finite. The one check every source's
+// camera passes (scene files, a batch job's "camera", the command line, a mesh's default view).
+std::string camera_error(const CameraDesc& desc);
 
 // Film coordinates run over [0, width] x [0, height], y down, so pixel (i, j) covers
 // [i, i+1] x [j, j+1] and its centre is (i + 0.5, j + 0.5).

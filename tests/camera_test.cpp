@@ -124,3 +124,36 @@ TEST(Camera, thin_lens_focuses_the_plane_of_focus_and_blurs_by_the_circle_of_con
 
 }  // namespace
 }  // namespace durer
+
+namespace durer {
+namespace {
+
+TEST(CameraError, names_the_key_of_every_degenerate_view) {
+  CameraDesc ok;
+  EXPECT_EQ(camera_error(ok), "");
+  CameraDesc same = ok;
+  same.at = same.from;
+  EXPECT_EQ(camera_error(same), "camera.at coincides with camera.from");
+  CameraDesc no_up = ok;
+  no_up.up = Vec3(0.0f);
+  EXPECT_EQ(camera_error(no_up), "camera.up is zero");
+  CameraDesc along = ok;
+  along.up = ok.at - ok.from;
+  EXPECT_EQ(camera_error(along), "camera.up is parallel to the view direction");
+  CameraDesc far = ok;
+  far.from = {1e30f, 0, 0};
+  EXPECT_EQ(camera_error(far), "camera.from is beyond 1e17");
+  CameraDesc close = ok;
+  close.from = {1e16f, 0, 0};
+  close.at = {1e16f + 1, 0, 0};  // 1 apart at 1e16: rounds to the same point
+  EXPECT_EQ(camera_error(close), "camera.at coincides with camera.from");
+  CameraDesc nan = ok;
+  nan.from.x = NAN;
+  EXPECT_EQ(camera_error(nan), "camera.from is not finite");
+  CameraDesc wide = ok;
+  wide.fov_degrees = 200;
+  EXPECT_NE(camera_error(wide).find("camera.fov"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace durer

@@ -215,3 +215,40 @@ TEST_F(RenderAssembly, trace_prints_the_ray_tree_of_a_dispersive_scene_and_match
 
 }  // namespace
 }  // namespace durer
+
+namespace durer {
+namespace {
+
+// A batch job's camera passes the same check as a scene file's: a degenerate one fails that
+// job by name, and the next job still renders.
+TEST_F(RenderAssembly, a_degenerate_job_camera_fails_its_job_naming_the_key) {
+  const fs::path scene = kScenes / "cornell_whitted.json";
+  std::ofstream(path("jobs.json")) << json{
+      {"defaults", {{"resolution", {16, 12}}}},
+      {"jobs",
+       {{{"name", "pinched"}, {"scene", scene.string()}, {"output", path("bad.exr").string()},
+         {"camera", {{"from", {1, 2, 3}}, {"at", {1, 2, 3}}}}},
+        {{"name", "no up"}, {"scene", scene.string()}, {"output", path("bad2.exr").string()},
+         {"camera", {{"up", {0, 0, 0}}}}},
+        {{"name", "fine"}, {"scene", scene.string()}, {"output", path("good.exr").string()}}}}}.dump();
+  const auto r = run_durer("batch " + quoted(path("jobs.json")));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("camera.at coincides with camera.from"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("camera.up is zero"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(path("bad.exr")) || fs::exists(path("bad2.exr")));
+  EXPECT_TRUE(fs::exists(path("good.exr")));
+}
+
+TEST_F(RenderAssembly, a_mesh_beyond_float_range_is_refused_not_rendered_flat) {
+  std::ofstream(path("huge.ply")) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                     "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                                     "end_header\n-1e20 -1e20 0\n1e20 -1e20 0\n0 3e38 0\n3 0 1 2\n";
+  const auto r = run_durer("render " + quoted(path("huge.ply")) + " -o " + quoted(path("huge.exr")));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("huge.ply"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("beyond 1e17"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(path("huge.exr")));
+}
+
+}  // namespace
+}  // namespace durer
