@@ -66,97 +66,6 @@ class ProgressReporter {
 
 namespace {
 
-// The reconstruction filter's footprint and weights (pbrt-v4 §8.8): a box over the sample's
-// own pixel, or a truncated Gaussian of radius 1.5 pixels and sigma 0.5 pixel.
-struct FilterKernel {
-  ReconstructionFilter type;
-  static constexpr float kRadius = 1.5f, kSigma = 0.5f;
-  int margin() const { return type == ReconstructionFilter::Box ? 0 : 2; }
-  static float gaussian(float d) {
-    const float g = std::exp(-d * d / (2 * kSigma * kSigma)) - std::exp(-kRadius * kRadius / (2 * kSigma * kSigma));
-    return std::max(0.0f, g);
-  }
-};
-
-// A tile's share of the film, with a margin for filters wider than a pixel. Sums are kept
-// in 64-bit fixed point (2^-30 units): integer addition is associative, so a pixel's value
-// does not depend on the order its contributions arrive in, which changes with the tile
-// size when a filter spreads samples over neighbouring pixels (and tiles).
-struct TileBuffer {
-  static constexpr double kScale = 1073741824.0;  // 2^30
-  static constexpr double kLimit = 4.0e9;         // |contribution| kept below 2^63 / 2^30 / 2
-  int x0 = 0, y0 = 0, w = 0, h = 0;  // covered region including the margin
-  std::vector<int64_t> sum;          // 4 per pixel: r, g, b, weight
-  // With a sample-variance image: 3 per pixel, the sums of the squared sample values (box
-  // filter, unit weights; a pixel's samples arrive in a fixed order, so doubles are exact
-  // enough and deterministic).
-  std::vector<double> squares;
-  void init(int ax0, int ay0, int ax1, int ay1, bool with_squares = false) {
-    x0 = ax0, y0 = ay0, w = std::max(0, ax1 - ax0), h = std::max(0, ay1 - ay0);
-    sum.assign(size_t(w) * h * 4, 0);
-    if (with_squares) squares.assign(size_t(w) * h * 3, 0.0);
-  }
-  // Rounded half away from zero, as llround, but inline: this runs four times per sample.
-  static int64_t fixed(double v) {
-    const double scaled = std::clamp(v, -kLimit, kLimit) * kScale;
-    return int64_t(scaled + (scaled < 0 ? -0.5 : 0.5));
-  }
-  void add(int px, int py, const Rgb& value, float wgt) {
-    const int lx = px - x0, ly = py - y0;
-    if (lx < 0 || ly < 0 || lx >= w || ly >= h) return;
-    int64_t* p = &sum[(size_t(ly) * w + lx) * 4];
-    p[0] += fixed(double(value.x) * wgt);
-    p[1] += fixed(double(value.y) * wgt);
-    p[2] += fixed(double(value.z) * wgt);
-    p[3] += fixed(wgt);
-    if (!squares.empty()) {
-      double* q = &squares[(size_t(ly) * w + lx) * 3];
-      q[0] += double(value.x) * value.x;
-      q[1] += double(value.y) * value.y;
-      q[2] += double(value.z) * value.z;
-    }
-  }
-  // A sample of pixel (px, py) at film position (fx, fy) with weight `wgt`.
-  void splat(const FilterKernel& filter, int px, int py, float fx, float fy, const Rgb& value, float wgt) {
-    if (filter.type == ReconstructionFilter::Box) {
-      add(px, py, value, wgt);
-      return;
-    }
-    const int xa = int(std::floor(fx - FilterKernel::kRadius)), xb = int(std::floor(fx + FilterKernel::kRadius));
-    const int ya = int(std::floor(fy - FilterKernel::kRadius)), yb = int(std::floor(fy + FilterKernel::kRadius));
-    for (int y = ya; y <= yb; ++y) {
-      const float wy = FilterKernel::gaussian(float(y) + 0.5f - fy);
-      if (wy <= 0) continue;
-      for (int x = xa; x <= xb; ++x) {
-        const float wx = FilterKernel::gaussian(float(x) + 0.5f - fx);
-        if (wx > 0) add(x, y, value, wgt * wx * wy);
-      }
-    }
-  }
-};
-
-// A pixel's value from its fixed-point sums (r, g, b, weight): the weighted mean, black
-// where no sample landed.
-Rgb resolve(const int64_t* p) {
-  if (p[3] <= 0) return Rgb(0.0f);
-  const double w = double(p[3]);
-  return Rgb(float(double(p[0]) / w), float(double(p[1]) / w), float(double(p[2]) / w));
-}
-
-// The unbiased variance of one sample, per channel, from the pixel's sums and squares (unit
-// weights, so the weight sum is the sample count n): sum (x - mean)^2 / (n - 1). 0 below two
-// samples.
-Rgb resolve_sample_variance(const int64_t* p, const double* q) {
-  const double n = double(p[3]) / TileBuffer::kScale;
-  if (n < 1.5) return Rgb(0.0f);
-  float v[3];
-  for (int c = 0; c < 3; ++c) {
-    const double mean = double(p[c]) / TileBuffer::kScale / n;
-    v[c] = float(std::max(0.0, (q[c] - n * mean * mean) / (n - 1)));
-  }
-  return Rgb(v[0], v[1], v[2]);
-}
-
 struct SampleCounts {
   RayCounters rays;
   uint64_t camera_samples = 0;
@@ -320,31 +229,136 @@ class ContrastLattice {
   std::unordered_map<uint64_t, Rgb> inner_;  // finer points, only where a pixel subdivides
 };
 
+// The pixels of one tile: [x0, x1) x [y0, y1).
+struct TileRegion {
+  int x0, y0, x1, y1;
+};
+
+// Uniform sampling: spp samples per pixel laid out by the pixel pattern.
+void sample_uniform(const Camera& camera, const Intersector& intersector, const Integrator& integrator,
+                    const RenderSettings& settings, bool moving, const TileRegion& region, FilmTile& buffer,
+                    SampleCounts& counts) {
+  const int x0 = region.x0, y0 = region.y0, x1 = region.x1, y1 = region.y1;
+  const int width = settings.width, spp = settings.samples_per_pixel;
+  // Samples go outer and pixels inner, so that each 4x4 block of camera rays can be
+  // traced as one packet; every pixel still adds its samples in index order.
+  // The packet's arrays are built once per tile: every entry is overwritten before use.
+  Ray rays[Intersector::kPacketSize];
+  SampleContext contexts[Intersector::kPacketSize];
+  CameraSample samples[Intersector::kPacketSize];
+  bool valid[Intersector::kPacketSize];
+  int pixel_x[Intersector::kPacketSize], pixel_y[Intersector::kPacketSize];
+  Hit hits[Intersector::kPacketSize];
+  bool found[Intersector::kPacketSize];
+  for (int s = 0; s < spp; ++s) {
+    for (int by = y0; by < y1; by += 4) {
+      for (int bx = x0; bx < x1; bx += 4) {
+        int count = 0;
+        for (int y = by; y < std::min(by + 4, y1); ++y) {
+          for (int x = bx; x < std::min(bx + 4, x1); ++x) {
+            SampleContext& context = contexts[count];
+            context.counters = RayCounters{};
+            context.rng = Pcg32::for_sample(settings.seed, uint64_t(y) * width + x, uint64_t(s));
+            const CameraSample c = uniform_camera_sample(settings, x, y, s, spp, moving, context.rng);
+            samples[count] = c;
+            context.time = c.time;
+            valid[count] = camera.generate_ray(c.film_x, c.film_y, c.lens_u, c.lens_v, rays[count]);
+            rays[count].time = c.time;
+            // A direction the projection does not cover traces nothing and is black.
+            if (!valid[count]) rays[count].t_max = -1.0f;
+            context.counters.primary = valid[count] ? 1 : 0;
+            pixel_x[count] = x;
+            pixel_y[count] = y;
+            ++count;
+          }
+        }
+        Rgb values[Intersector::kPacketSize];
+        if (settings.packet_primary_rays) {
+          intersector.intersect_packet(rays, count, hits, found);
+          integrator.radiance_from_first_hits(rays, hits, found, valid, count, contexts, values);
+        }
+        for (int i = 0; i < count; ++i) {
+          SampleContext& context = contexts[i];
+          Rgb value(0.0f);
+          if (valid[i]) value = settings.packet_primary_rays ? values[i] : integrator.radiance(rays[i], context);
+          ++counts.camera_samples;
+          // A non-finite sample would poison the pixel: count it and keep it out.
+          if (is_finite(value))
+            buffer.splat(pixel_x[i], pixel_y[i], samples[i].film_x, samples[i].film_y, value, 1.0f);
+          else
+            ++context.counters.nonfinite_samples;
+          counts.rays += context.counters;
+        }
+      }
+    }
+  }
+}
+
+// Whitted's adaptive supersampling on the image-wide corner lattice (ContrastLattice).
+void sample_adaptive_contrast(const Camera& camera, const Integrator& integrator, const RenderSettings& settings,
+                              bool moving, const TileRegion& region, FilmTile& buffer, SampleCounts& counts) {
+  const int x0 = region.x0, y0 = region.y0, x1 = region.x1, y1 = region.y1;
+  const CameraSampleTracer tracer(camera, integrator, settings, moving, counts);
+  ContrastLattice lattice(tracer, settings, x0, y0, x1, y1);
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x)
+      lattice.pixel(x, y, [&](float fx, float fy, const Rgb& v, float w) { buffer.splat(x, y, fx, fy, v, w); });
+}
+
+// Variance-based: batches of samples until the pixel's error estimate (from the sample
+// variance of its luminance) meets the criterion, or the sample cap is reached.
+void sample_adaptive_variance(const Camera& camera, const Integrator& integrator, const RenderSettings& settings,
+                              bool moving, const TileRegion& region, FilmTile& buffer, SampleCounts& counts) {
+  const int x0 = region.x0, y0 = region.y0, x1 = region.x1, y1 = region.y1;
+  const int width = settings.width, spp = settings.samples_per_pixel;
+  const CameraSampleTracer tracer(camera, integrator, settings, moving, counts);
+  const int batch = std::max(2, settings.variance_min_samples);
+  const int cap = std::max(batch, spp);
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
+      const uint64_t pixel = uint64_t(y) * width + x;
+      // Positions from the pixel's (0,2)-sequence: stratified at every sample count,
+      // wherever the pixel stops.
+      const uint64_t scramble = pixel_scramble(settings.seed, pixel);
+      double sum = 0, sum2 = 0;
+      int n = 0;
+      const uint64_t rays_before = counts.rays.total();
+      while (n < cap) {
+        const int stop = std::min(cap, n + batch);
+        for (; n < stop; ++n) {
+          float dx, dy;
+          sobol_02(uint32_t(n), scramble, dx, dy);
+          Rgb v;
+          const bool finite = tracer.trace(pixel, uint64_t(n), float(x) + dx, float(y) + dy, v);
+          if (!finite) continue;
+          buffer.splat(x, y, float(x) + dx, float(y) + dy, v, 1.0f);
+          const double l = luminance(v);
+          sum += l;
+          sum2 += l * l;
+        }
+        const double mean = sum / n;
+        const double variance = std::max(0.0, sum2 / n - mean * mean) * n / std::max(1, n - 1);
+        const double rays_per_sample = double(counts.rays.total() - rays_before) / n;
+        if (variance_converged(settings.variance_criterion, settings.variance_threshold, mean, variance, n,
+                               rays_per_sample))
+          break;
+      }
+    }
+}
+
 }  // namespace
 
 Film render_image(const Scene& scene, const Intersector& intersector, const Integrator& integrator, const RenderSettings& settings, RenderStats& stats,
                   const ProgressCallback& progress, Film* sample_variance) {
-  const int width = settings.width, height = settings.height, spp = settings.samples_per_pixel;
-  const int tile = settings.tile_size > 0 ? settings.tile_size : 16;
-  const FilterKernel filter{settings.filter};
-  const int margin = filter.margin();
-  // The film's pixels [fx0, fx1) x [fy0, fy1): the crop window, or the whole image.
-  const bool cropped = settings.crop.active();
-  const int fx0 = cropped ? settings.crop.x : 0, fy0 = cropped ? settings.crop.y : 0;
-  const int fx1 = cropped ? settings.crop.x + settings.crop.width : width;
-  const int fy1 = cropped ? settings.crop.y + settings.crop.height : height;
-  // The sampled pixels: a wide filter also needs the samples of the pixels within its margin.
-  const int sx0 = std::max(0, fx0 - margin), sy0 = std::max(0, fy0 - margin);
-  const int sx1 = std::min(width, fx1 + margin), sy1 = std::min(height, fy1 + margin);
-  const int tiles_x = (sx1 - sx0 + tile - 1) / tile, tiles_y = (sy1 - sy0 + tile - 1) / tile;
-  Film film(fx1 - fx0, fy1 - fy0);
-  if (sample_variance) {
+  if (sample_variance)
     if (const std::string e = sample_variance_error(settings); !e.empty()) throw std::invalid_argument(e);
-    *sample_variance = Film(fx1 - fx0, fy1 - fy0);
-  }
-  const Camera camera(scene.camera, width, height);
+  const int tile = settings.tile_size > 0 ? settings.tile_size : 16;
+  RgbFilm film(settings, sample_variance != nullptr);
+  const int sx0 = film.sample_x0(), sy0 = film.sample_y0(), sx1 = film.sample_x1(), sy1 = film.sample_y1();
+  const int tiles_x = (sx1 - sx0 + tile - 1) / tile, tiles_y = (sy1 - sy0 + tile - 1) / tile;
+  film.expect_tiles(tiles_x * tiles_y);
+  const Camera camera(scene.camera, settings.width, settings.height);
   const bool moving = scene.has_motion();
-  std::vector<TileBuffer> buffers(size_t(tiles_x) * tiles_y);
   std::atomic<uint64_t> samples_done{0};
 
   std::atomic<uint64_t> pixels_done{0}, rays_done{0};
@@ -361,122 +375,21 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
         enable_flush_denormals_on_this_thread();
         const int x0 = sx0 + (tile_index % tiles_x) * tile, y0 = sy0 + (tile_index / tiles_x) * tile;
         const int x1 = std::min(x0 + tile, sx1), y1 = std::min(y0 + tile, sy1);
-        TileBuffer& buffer = buffers[size_t(tile_index)];
-        // The tile's share of the film: its pixels and its filter margin, inside the film.
-        buffer.init(std::max(fx0, x0 - margin), std::max(fy0, y0 - margin), std::min(fx1, x1 + margin),
-                    std::min(fy1, y1 + margin), sample_variance != nullptr);
+        FilmTile buffer = film.tile(x0, y0, x1, y1);
         SampleCounts counts;
-        const CameraSampleTracer tracer(camera, integrator, settings, moving, counts);
-        if (settings.pixel_sampling == PixelSampling::Uniform) {
-          // Samples go outer and pixels inner, so that each 4x4 block of camera rays can be
-          // traced as one packet; every pixel still adds its samples in index order.
-          // The packet's arrays are built once per tile: every entry is overwritten before use.
-          Ray rays[Intersector::kPacketSize];
-          SampleContext contexts[Intersector::kPacketSize];
-          CameraSample samples[Intersector::kPacketSize];
-          bool valid[Intersector::kPacketSize];
-          int pixel_x[Intersector::kPacketSize], pixel_y[Intersector::kPacketSize];
-          Hit hits[Intersector::kPacketSize];
-          bool found[Intersector::kPacketSize];
-          for (int s = 0; s < spp; ++s) {
-            for (int by = y0; by < y1; by += 4) {
-              for (int bx = x0; bx < x1; bx += 4) {
-                int count = 0;
-                for (int y = by; y < std::min(by + 4, y1); ++y) {
-                  for (int x = bx; x < std::min(bx + 4, x1); ++x) {
-                    SampleContext& context = contexts[count];
-                    context.counters = RayCounters{};
-                    context.rng = Pcg32::for_sample(settings.seed, uint64_t(y) * width + x, uint64_t(s));
-                    const CameraSample c = uniform_camera_sample(settings, x, y, s, spp, moving, context.rng);
-                    samples[count] = c;
-                    context.time = c.time;
-                    valid[count] = camera.generate_ray(c.film_x, c.film_y, c.lens_u, c.lens_v, rays[count]);
-                    rays[count].time = c.time;
-                    // A direction the projection does not cover traces nothing and is black.
-                    if (!valid[count]) rays[count].t_max = -1.0f;
-                    context.counters.primary = valid[count] ? 1 : 0;
-                    pixel_x[count] = x;
-                    pixel_y[count] = y;
-                    ++count;
-                  }
-                }
-                Rgb values[Intersector::kPacketSize];
-                if (settings.packet_primary_rays) {
-                  intersector.intersect_packet(rays, count, hits, found);
-                  integrator.radiance_from_first_hits(rays, hits, found, valid, count, contexts, values);
-                }
-                for (int i = 0; i < count; ++i) {
-                  SampleContext& context = contexts[i];
-                  Rgb value(0.0f);
-                  if (valid[i]) value = settings.packet_primary_rays ? values[i] : integrator.radiance(rays[i], context);
-                  ++counts.camera_samples;
-                  // A non-finite sample would poison the pixel: count it and keep it out.
-                  if (is_finite(value))
-                    buffer.splat(filter, pixel_x[i], pixel_y[i], samples[i].film_x, samples[i].film_y, value, 1.0f);
-                  else
-                    ++context.counters.nonfinite_samples;
-                  counts.rays += context.counters;
-                }
-              }
-            }
-          }
-        } else if (settings.pixel_sampling == PixelSampling::AdaptiveContrast) {
-          ContrastLattice lattice(tracer, settings, x0, y0, x1, y1);
-          for (int y = y0; y < y1; ++y)
-            for (int x = x0; x < x1; ++x)
-              lattice.pixel(x, y, [&](float fx, float fy, const Rgb& v, float w) { buffer.splat(filter, x, y, fx, fy, v, w); });
-        } else {
-          // Variance-based: batches of samples until the pixel's error estimate (from the
-          // sample variance of its luminance) meets the criterion, or the sample cap is reached.
-          const int batch = std::max(2, settings.variance_min_samples);
-          const int cap = std::max(batch, spp);
-          for (int y = y0; y < y1; ++y)
-            for (int x = x0; x < x1; ++x) {
-              const uint64_t pixel = uint64_t(y) * width + x;
-              // Positions from the pixel's (0,2)-sequence: stratified at every sample count,
-              // wherever the pixel stops.
-              const uint64_t scramble = pixel_scramble(settings.seed, pixel);
-              double sum = 0, sum2 = 0;
-              int n = 0;
-              const uint64_t rays_before = counts.rays.total();
-              while (n < cap) {
-                const int stop = std::min(cap, n + batch);
-                for (; n < stop; ++n) {
-                  float dx, dy;
-                  sobol_02(uint32_t(n), scramble, dx, dy);
-                  Rgb v;
-                  const bool finite = tracer.trace(pixel, uint64_t(n), float(x) + dx, float(y) + dy, v);
-                  if (!finite) continue;
-                  buffer.splat(filter, x, y, float(x) + dx, float(y) + dy, v, 1.0f);
-                  const double l = luminance(v);
-                  sum += l;
-                  sum2 += l * l;
-                }
-                const double mean = sum / n;
-                const double variance = std::max(0.0, sum2 / n - mean * mean) * n / std::max(1, n - 1);
-                const double rays_per_sample = double(counts.rays.total() - rays_before) / n;
-                if (variance_converged(settings.variance_criterion, settings.variance_threshold, mean, variance, n,
-                                       rays_per_sample))
-                  break;
-              }
-            }
+        const TileRegion region{x0, y0, x1, y1};
+        switch (settings.pixel_sampling) {
+          case PixelSampling::Uniform:
+            sample_uniform(camera, intersector, integrator, settings, moving, region, buffer, counts);
+            break;
+          case PixelSampling::AdaptiveContrast:
+            sample_adaptive_contrast(camera, integrator, settings, moving, region, buffer, counts);
+            break;
+          case PixelSampling::AdaptiveVariance:
+            sample_adaptive_variance(camera, integrator, settings, moving, region, buffer, counts);
+            break;
         }
-        if (margin == 0) {
-          // A box filter keeps each sample in its own pixel, so tiles do not overlap: the tile
-          // resolves its pixels itself, in parallel, and no serial merge is needed.
-          for (int ly = 0; ly < buffer.h; ++ly)
-            for (int lx = 0; lx < buffer.w; ++lx)
-              film.at(buffer.x0 + lx - fx0, buffer.y0 + ly - fy0) = resolve(&buffer.sum[(size_t(ly) * buffer.w + lx) * 4]);
-          if (sample_variance)
-            for (int ly = 0; ly < buffer.h; ++ly)
-              for (int lx = 0; lx < buffer.w; ++lx) {
-                const size_t i = size_t(ly) * buffer.w + lx;
-                sample_variance->at(buffer.x0 + lx - fx0, buffer.y0 + ly - fy0) =
-                    resolve_sample_variance(&buffer.sum[i * 4], &buffer.squares[i * 3]);
-              }
-          std::vector<int64_t>().swap(buffer.sum);
-          std::vector<double>().swap(buffer.squares);
-        }
+        film.add_tile(tile_index, std::move(buffer));
         RayCounters& tile_counters = counts.rays;
         samples_done += counts.camera_samples;
         pixels_done += uint64_t(x1 - x0) * (y1 - y0);
@@ -486,25 +399,14 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
       });
     });
   }
-  if (margin > 0) {
-    // Wider filters: merge the overlapping tiles (integer sums: the order does not matter)
-    // and normalise by the weights.
-    const int film_w = fx1 - fx0;
-    std::vector<int64_t> sums(size_t(film_w) * (fy1 - fy0) * 4, 0);
-    for (const TileBuffer& b : buffers)
-      for (int ly = 0; ly < b.h; ++ly)
-        for (int lx = 0; lx < b.w; ++lx) {
-          const size_t i = (size_t(b.y0 + ly - fy0) * film_w + (b.x0 + lx - fx0)) * 4, li = (size_t(ly) * b.w + lx) * 4;
-          for (int c = 0; c < 4; ++c) sums[i + c] += b.sum[li + c];
-        }
-    for (size_t i = 0; i < film.pixels().size(); ++i) film.pixels()[i] = resolve(&sums[4 * i]);
-  }
+  Film image = film.finish();
+  if (sample_variance) *sample_variance = std::move(film.sample_variance());
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   stats.cpu_seconds = process_cpu_seconds() - cpu_start;
   stats.camera_samples = samples_done.load();
   stats.pixels_sampled = uint64_t(sx1 - sx0) * (sy1 - sy0);
   stats.rays = totals;
-  return film;
+  return image;
 }
 
 std::string sample_variance_error(const RenderSettings& s) {
