@@ -151,8 +151,10 @@ TracedSample trace_pixel_sample(const Scene& scene, const Intersector& backend, 
   const Camera camera(scene.camera, s.width, s.height);
   // The stream and the camera sample the uniform sample loop uses for this pixel and sample.
   SampleContext context;
-  context.rng = Pcg32::for_sample(s.seed, uint64_t(py) * uint64_t(s.width) + uint64_t(px), uint64_t(sample));
-  const CameraSample c = uniform_camera_sample(s, px, py, sample, s.samples_per_pixel, scene.has_motion(), context.rng);
+  PixelPatternSampler sampler(s);
+  sampler.start_pixel_sample(px, py, sample, s.samples_per_pixel);
+  const CameraSample c = camera_sample(sampler, px, py, scene.has_motion());
+  context.rng = sampler.stream();
   Ray ray;
   if (!camera.generate_ray(c.film_x, c.film_y, c.lens_u, c.lens_v, ray))
     throw std::invalid_argument(fmt::format("pixel ({}, {}) lies outside the camera's image circle", px, py));

@@ -239,7 +239,8 @@ void sample_uniform(const Camera& camera, const Intersector& intersector, const 
                     const RenderSettings& settings, bool moving, const TileRegion& region, FilmTile& buffer,
                     SampleCounts& counts) {
   const int x0 = region.x0, y0 = region.y0, x1 = region.x1, y1 = region.y1;
-  const int width = settings.width, spp = settings.samples_per_pixel;
+  const int spp = settings.samples_per_pixel;
+  PixelPatternSampler sampler(settings);
   // Samples go outer and pixels inner, so that each 4x4 block of camera rays can be
   // traced as one packet; every pixel still adds its samples in index order.
   // The packet's arrays are built once per tile: every entry is overwritten before use.
@@ -258,8 +259,9 @@ void sample_uniform(const Camera& camera, const Intersector& intersector, const 
           for (int x = bx; x < std::min(bx + 4, x1); ++x) {
             SampleContext& context = contexts[count];
             context.counters = RayCounters{};
-            context.rng = Pcg32::for_sample(settings.seed, uint64_t(y) * width + x, uint64_t(s));
-            const CameraSample c = uniform_camera_sample(settings, x, y, s, spp, moving, context.rng);
+            sampler.start_pixel_sample(x, y, s, spp);
+            const CameraSample c = camera_sample(sampler, x, y, moving);
+            context.rng = sampler.stream();
             samples[count] = c;
             context.time = c.time;
             valid[count] = camera.generate_ray(c.film_x, c.film_y, c.lens_u, c.lens_v, rays[count]);

@@ -10,6 +10,7 @@
 #include "renderer/film.h"
 #include "renderer/integrator.h"
 #include "renderer/render_settings.h"
+#include "renderer/sampler.h"
 #include "renderer/sampling.h"
 
 namespace durer {
@@ -35,23 +36,19 @@ struct CameraSample {
   float time = 0.0f;
 };
 
-// Sample `index` of the `count` uniform samples of pixel (x, y), drawing from `rng` (the
-// sample's own stream): position by the pixel pattern (one sample: the centre, unless
-// random), lens by a stratified pattern, time uniform when the scene moves.
-// Inline: it runs once per camera sample, and a call returning the struct through memory
-// stalled the loop on the store-to-load forward of its result.
-inline CameraSample uniform_camera_sample(const RenderSettings& settings, int x, int y, int index, int count,
-                                          bool moving, Pcg32& rng) {
+// The camera sample of the pixel sample the sampler has started: film position, then lens,
+// then (when the scene moves) shutter time, drawn in that order. Inline, with the sampler's
+// concrete type where the caller has it: it runs once per camera sample, and a call returning
+// the struct through memory stalled the loop on the store-to-load forward of its result.
+template <typename S>
+inline CameraSample camera_sample(S& sampler, int x, int y, bool moving) {
   CameraSample c;
   float dx, dy;
-  if (settings.pixel_pattern == SamplePattern::Sobol)
-    sobol_02(uint32_t(index), pixel_scramble(settings.seed, uint64_t(y) * uint64_t(settings.width) + uint64_t(x)), dx, dy);
-  else
-    pattern_sample(settings.pixel_pattern, index, count, rng, dx, dy);
+  sampler.get_pixel_2d(dx, dy);
   c.film_x = float(x) + dx;
   c.film_y = float(y) + dy;
-  pattern_sample(SamplePattern::Stratified, index, count, rng, c.lens_u, c.lens_v);
-  if (moving) c.time = (float(index) + rng.next_float()) / float(count);  // stratified over the shutter
+  sampler.get_2d(c.lens_u, c.lens_v);
+  if (moving) c.time = sampler.get_1d();
   return c;
 }
 

@@ -112,7 +112,8 @@ inline void grid_cell_sample(SamplePattern pattern, int cx, int cy, int k, Pcg32
 // scrambled order, so they still spread over the square.
 inline void pattern_sample(SamplePattern pattern, int index, int count, Pcg32& rng, float& u1, float& u2) {
   // Sobol needs one scramble for all the samples of a set, which a pixel has (see
-  // uniform_camera_sample) and this per-sample call does not: here it is stratified.
+  // PixelPatternSampler, renderer/sampler.h) and this per-sample call does not: here it is
+  // stratified.
   if (pattern == SamplePattern::Sobol) pattern = SamplePattern::Stratified;
   if (pattern == SamplePattern::Random || count == 1) {
     if (pattern == SamplePattern::Regular) {
