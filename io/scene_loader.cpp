@@ -21,6 +21,7 @@ namespace {
 
 Scene read_by_type(const std::string& path) {
   if (!fs::exists(path)) throw SceneError(path, 0, "no such file");
+  if (fs::is_directory(path)) throw SceneError(path, 0, "is a folder, not a scene file");
   std::string ext = fs::path(path).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
   if (ext == ".nff") return read_nff_file(path);

@@ -1,0 +1,105 @@
+// Tests of durer's error messages, run as a user runs the command line: every error is one
+// line that names the file (and the file that includes it), the key or line, and what was
+// expected; bad input exits 1 and bad command-line usage 2. Raw bytes are escaped.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "io/atomic_file.h"
+#include "tests/test_support.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using durer::testing::CommandResult;
+using durer::testing::run_durer;
+
+const char* const kSmallScene =
+    "v\nfrom 0 -5 0\nat 0 0 0\nup 0 0 1\nangle 40\nhither 0\nresolution 8 8\n"
+    "b 0.1 0.1 0.2\nl 0 -5 5\nf 0.8 0.5 0.3 0.7 0.3 20 0 0\ns 0 0 0 1\n";
+
+// One triangle in the x-z plane, seen by the default view of a mesh file.
+const char* const kTrianglePlyBody =
+    "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+    "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+    "0 0 0\n1 0 0\n0 0 1\n3 0 1 2\n";
+
+std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+
+std::vector<std::string> nonempty_lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line))
+    if (line.find_first_not_of(" \t\r") != std::string::npos) lines.push_back(line);
+  return lines;
+}
+
+// A glTF of one triangle whose only buffer is at `uri`.
+std::string triangle_gltf(const std::string& uri) {
+  return R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+  "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+  "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                 "min": [0, 0, 0], "max": [1, 1, 0]}],
+  "bufferViews": [{"buffer": 0, "byteLength": 36}],
+  "buffers": [{"uri": ")" + uri + R"(", "byteLength": 36}]})";
+}
+
+void write_triangle_buffer(const fs::path& path) {
+  const float positions[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(positions), sizeof(positions));
+}
+
+class ErrorMessages : public ::testing::Test {
+ protected:
+  void SetUp() override { folder_ = durer::testing::temporary_folder("error-messages"); }
+  void TearDown() override {
+    std::error_code ignored;
+    fs::remove_all(folder_, ignored);
+  }
+
+  fs::path write(const std::string& name, const std::string& text) const {
+    const fs::path path = folder_ / name;
+    fs::create_directories(path.parent_path());
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+  }
+
+  // `durer arguments` must exit `code` with one line that says "error" and holds every fragment.
+  CommandResult expect_one_line_error(const std::string& arguments, int code,
+                                      const std::vector<std::string>& fragments) const {
+    const CommandResult result = run_durer(arguments);
+    EXPECT_EQ(result.exit_code, code) << "durer " << arguments << " said:\n" << result.output;
+    EXPECT_EQ(nonempty_lines(result.output).size(), 1u) << "durer " << arguments << " said:\n" << result.output;
+    EXPECT_NE(result.output.find("error"), std::string::npos) << result.output;
+    for (const std::string& fragment : fragments)
+      EXPECT_NE(result.output.find(fragment), std::string::npos) << "expected '" << fragment << "' in:\n" << result.output;
+    return result;
+  }
+
+  std::string output() const { return "-o " + quoted(folder_ / "out.exr"); }
+
+  fs::path folder_;
+};
+
+// 1. A folder is not a scene, whatever its name says.
+TEST_F(ErrorMessages, a_folder_passed_as_a_scene_is_named_as_a_folder) {
+  fs::create_directories(folder_ / "scenes.json");
+  fs::create_directories(folder_ / "plain");
+  expect_one_line_error("render " + quoted(folder_ / "scenes.json") + " " + output(), 1,
+                        {"scenes.json: is a folder, not a scene file"});
+  expect_one_line_error("render " + quoted(folder_ / "plain") + " " + output(), 1,
+                        {"plain: is a folder, not a scene file"});
+  EXPECT_FALSE(fs::exists(folder_ / "out.exr"));
+}
+
+}  // namespace
