@@ -399,6 +399,7 @@ uint64_t render_task(const Task& task, Scene& scene, const RenderSettings& scene
   for (const std::string& out : task.outputs) {
     const fs::path folder = fs::path(out).has_parent_path() ? fs::path(out).parent_path() : fs::path(".");
     if (!fs::is_directory(folder)) throw std::runtime_error(out + ": folder " + folder.string() + " does not exist");
+    if (fs::is_directory(out)) throw std::runtime_error(out + ": is a folder");
     if (!is_linear_format(out)) check_display_transform();
   }
   RenderProvenance provenance;

@@ -297,6 +297,7 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
   for (const std::string& out : written) {
     const fs::path folder = fs::path(out).has_parent_path() ? fs::path(out).parent_path() : fs::path(".");
     if (!fs::is_directory(folder)) throw std::runtime_error(out + ": folder " + folder.string() + " does not exist");
+    if (fs::is_directory(out)) throw std::runtime_error(out + ": is a folder");
   }
 
   for (const std::string& out : outputs)

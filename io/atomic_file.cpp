@@ -37,7 +37,10 @@ void require_folder(const std::string& target) {
 int open_temporary(const std::string& target, const std::string& temporary) {
   // O_NOFOLLOW: a link planted under the temporary's name is not followed out of the folder.
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0666);
-  if (fd < 0) throw std::runtime_error(target + ": cannot create " + temporary + ": " + system_error_text(errno));
+  if (fd < 0) {
+    const int error = errno;
+    throw std::runtime_error(target + ": cannot create " + temporary + ": " + system_error_text(error));
+  }
   return fd;
 }
 
@@ -48,12 +51,18 @@ void sync_and_close(int fd, const std::string& target) {
     ::close(fd);
     throw std::runtime_error(target + ": cannot write: " + system_error_text(error));
   }
-  if (::close(fd) != 0) throw std::runtime_error(target + ": cannot write: " + system_error_text(errno));
+  if (::close(fd) != 0) {
+    const int error = errno;
+    throw std::runtime_error(target + ": cannot write: " + system_error_text(error));
+  }
 }
 
 void rename_into_place(const std::string& temporary, const std::string& target) {
-  if (::rename(temporary.c_str(), target.c_str()) != 0)
-    throw std::runtime_error(target + ": cannot move the finished file into place: " + system_error_text(errno));
+  // errno is read before the message is built: the string operations may change it.
+  if (::rename(temporary.c_str(), target.c_str()) != 0) {
+    const int error = errno;
+    throw std::runtime_error(target + ": cannot move the finished file into place: " + system_error_text(error));
+  }
   // Sync the folder so that the new name, not only the bytes, survives a crash. A file system
   // that cannot sync a folder still holds the complete file, so a failure here is not an error.
   const int dir = ::open(folder_of(target).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
@@ -141,7 +150,10 @@ PendingFile::~PendingFile() {
 
 void PendingFile::commit() {
   const int fd = ::open(temporary_.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
-  if (fd < 0) throw std::runtime_error(target_ + ": cannot write: " + system_error_text(errno));
+  if (fd < 0) {
+    const int error = errno;
+    throw std::runtime_error(target_ + ": cannot write: " + system_error_text(error));
+  }
   sync_and_close(fd, target_);
   rename_into_place(temporary_, target_);
   committed_ = true;

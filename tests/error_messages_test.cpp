@@ -102,4 +102,36 @@ TEST_F(ErrorMessages, a_folder_passed_as_a_scene_is_named_as_a_folder) {
   EXPECT_FALSE(fs::exists(folder_ / "out.exr"));
 }
 
+// 2. An output that names an existing folder is refused before the render, by render and batch.
+TEST_F(ErrorMessages, render_onto_an_existing_folder_is_refused_before_rendering) {
+  const fs::path scene = write("small.nff", kSmallScene);
+  fs::create_directories(folder_ / "taken.png");
+  expect_one_line_error("render " + quoted(scene) + " -o " + quoted(folder_ / "out.exr") + " -o " +
+                            quoted(folder_ / "taken.png"),
+                        1, {"taken.png: is a folder"});
+  EXPECT_FALSE(fs::exists(folder_ / "out.exr")) << "nothing is rendered when one output cannot be written";
+}
+
+TEST_F(ErrorMessages, batch_job_onto_an_existing_folder_fails_naming_it) {
+  write("small.nff", kSmallScene);
+  fs::create_directories(folder_ / "taken.exr");
+  const fs::path manifest = write("jobs.json", R"({"jobs": [{"scene": "small.nff", "output": "taken.exr"}]})");
+  const CommandResult result = run_durer("batch " + quoted(manifest));
+  EXPECT_EQ(result.exit_code, 1) << result.output;
+  EXPECT_NE(result.output.find("taken.exr: is a folder"), std::string::npos) << result.output;
+  EXPECT_EQ(result.output.find("Success"), std::string::npos) << result.output;
+}
+
+TEST_F(ErrorMessages, a_failed_rename_says_why) {
+  fs::create_directories(folder_ / "taken.png" / "inside");
+  try {
+    durer::write_file_atomically((folder_ / "taken.png").string(), "bytes");
+    FAIL() << "a file was renamed onto a folder";
+  } catch (const std::runtime_error& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(message.find("Success"), std::string::npos) << message;
+    EXPECT_NE(message.find(std::strerror(EISDIR)), std::string::npos) << message;
+  }
+}
+
 }  // namespace
