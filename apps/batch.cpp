@@ -568,10 +568,10 @@ void parse_shard(const std::string& text, int& index, int& count) {
     count = std::stoi(text.substr(slash + 1), &used);
     if (used != text.size() - slash - 1) throw std::invalid_argument("");
   } catch (const std::exception&) {
-    throw std::invalid_argument("--shard expects I/N, e.g. 0/4");
+    throw std::invalid_argument(fmt::format("'{}' is not I/N, e.g. 0/4", text));
   }
   if (count < 1 || index < 0 || index >= count)
-    throw std::invalid_argument(fmt::format("--shard {}: needs 0 <= I < N", text));
+    throw std::invalid_argument(fmt::format("'{}' needs 0 <= I < N", text));
 }
 
 }  // namespace
@@ -587,13 +587,29 @@ CLI::App* add_batch_command(CLI::App& app, BatchArguments& arguments) {
   batch->add_option("--log", arguments.log_path,
                     "Append one JSON line per job: status, wall time, rays, peak memory, output");
   batch->add_option("--shard", arguments.shard,
-                    "I/N: render only the jobs (frames count as jobs) whose index i has i % N == I, 0 <= I < N");
+                    "I/N: render only the jobs (frames count as jobs) whose index i has i % N == I, 0 <= I < N")
+      // Checked while the command line is parsed, so that a malformed shard is bad usage (exit 2).
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            int index = 0, count = 1;
+            try {
+              parse_shard(text, index, count);
+            } catch (const std::invalid_argument& e) {
+              return std::string(e.what());
+            }
+            return std::string();
+          },
+          "I/N"));
   return batch;
 }
 
 int run_batch(const BatchArguments& arguments, const BatchHooks& hooks) {
   int shard_index = 0, shard_count = 1;
-  if (!arguments.shard.empty()) parse_shard(arguments.shard, shard_index, shard_count);
+  try {
+    if (!arguments.shard.empty()) parse_shard(arguments.shard, shard_index, shard_count);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--shard: ") + e.what());
+  }
   std::vector<Task> all = read_manifest(arguments.manifest);
   std::vector<Task> tasks;
   for (size_t i = 0; i < all.size(); ++i)

@@ -470,6 +470,11 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
+    // `durer merge --help`: the help of a command that does not exist is an error, not the whole help.
+    if (app.get_subcommands().empty() && argc > 1 && std::string(argv[1]).rfind('-', 0) != 0) {
+      fmt::print(stderr, "durer: error: unknown command '{}' (render, batch, trace, spd, diff; see --help)\n", argv[1]);
+      return 2;
+    }
     // `durer --help` documents every command's options, not just the command names.
     if (app.get_subcommands().empty()) {
       std::cout << app.help("", CLI::AppFormatMode::All);

@@ -123,7 +123,7 @@ TEST_F(Batch, ShardsSplitTheJobsBetweenMachines) {
   EXPECT_FALSE(fs::exists(path("out/turn_002.exr")));
   EXPECT_TRUE(fs::exists(path("out/turn_003.exr")));
   EXPECT_TRUE(fs::exists(path("out/close.exr")));
-  EXPECT_EQ(run_durer("batch '" + path("manifest.json") + "' --shard 2/2").exit_code, 1);
+  EXPECT_EQ(run_durer("batch '" + path("manifest.json") + "' --shard 2/2").exit_code, 2);  // bad usage
 }
 
 TEST_F(Batch, RenderWithSeveralScenesNamesOutputsByTheSceneStem) {

@@ -134,4 +134,18 @@ TEST_F(ErrorMessages, a_failed_rename_says_why) {
   }
 }
 
+// 3. Bad usage exits 2.
+TEST_F(ErrorMessages, a_malformed_shard_is_bad_usage) {
+  write("small.nff", kSmallScene);
+  const fs::path manifest = write("jobs.json", R"({"jobs": [{"scene": "small.nff", "output": "a.exr"}]})");
+  expect_one_line_error("batch " + quoted(manifest) + " --shard 3", 2, {"--shard", "'3' is not I/N"});
+  expect_one_line_error("batch " + quoted(manifest) + " --shard 4/4", 2, {"--shard", "'4/4' needs 0 <= I < N"});
+  EXPECT_FALSE(fs::exists(folder_ / "a.exr"));
+}
+
+TEST_F(ErrorMessages, help_for_an_unknown_command_is_an_error) {
+  expect_one_line_error("merge --help", 2, {"unknown command 'merge'"});
+  expect_one_line_error("merge", 2, {"unknown command 'merge'"});
+}
+
 }  // namespace
