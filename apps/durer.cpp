@@ -4,6 +4,7 @@
 #include <functional>
 #include <fstream>
 #include <iostream>
+#include <new>
 #include <optional>
 #include <sstream>
 
@@ -513,6 +514,9 @@ int main(int argc, char** argv) {
     if (*trace) return run_trace(trace_scene, pixel[0], pixel[1], trace_sample, trace_overrides);
     if (*spd) return run_spd(spd_name, spd_size, spd_output);
     if (*diff) return run_diff_command(diff_arguments);
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr, "durer: error: out of memory: the scene or the image needs more memory than is free\n");
+    return 1;
   } catch (const std::exception& e) {
     fmt::print(stderr, "durer: error: {}\n", e.what());
     return 1;

@@ -1,5 +1,8 @@
 #include "apps/render_assembly.h"
 
+#include <unistd.h>
+
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -122,10 +125,40 @@ ImageMetadata render_metadata(const RenderSettings& s, const Intersector& backen
   return meta;
 }
 
+namespace {
+
+// What the sample loop holds for the film (renderer/sample_loop.cpp): the image (3 floats a
+// pixel), the tile buffers that together cover it (4 int64 sums a pixel) and, with a sample-
+// variance image, that image and the tiles' squared sums (3 doubles a pixel).
+double film_bytes(const RenderSettings& s, bool with_sample_variance) {
+  const double pixels = s.crop.active() ? double(s.crop.width) * s.crop.height : double(s.width) * s.height;
+  double per_pixel = 3 * sizeof(float) + 4 * sizeof(int64_t);
+  if (with_sample_variance) per_pixel += 3 * sizeof(float) + 3 * sizeof(double);
+  return pixels * per_pixel;
+}
+
+double physical_memory_bytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+  return pages > 0 && page > 0 ? double(pages) * double(page) : 0.0;
+}
+
+// A film larger than the machine fails with std::bad_alloc mid-render; refuse it first, naming the keys.
+void check_film_memory(const RenderSettings& s, bool with_sample_variance, const std::string& scene) {
+  const double needed = film_bytes(s, with_sample_variance), available = physical_memory_bytes();
+  if (available <= 0 || needed <= available) return;
+  const int w = s.crop.active() ? s.crop.width : s.width, h = s.crop.active() ? s.crop.height : s.height;
+  throw std::runtime_error(fmt::format("{}{}render.width x render.height: a {}x{} film needs {:.1f} GB, more than "
+                                       "this machine's {:.1f} GB",
+                                       scene, scene.empty() ? "" : ": ", w, h, needed / 1e9, available / 1e9));
+}
+
+}  // namespace
+
 Render render_scene(const Scene& scene, const RenderSettings& settings, const Intersector& backend,
                     const RenderProvenance& provenance, const ProgressCallback& progress, bool with_sample_variance) {
   validate_render_settings(settings);
   validate_camera(scene);
+  check_film_memory(settings, with_sample_variance, provenance.scene);
   const std::unique_ptr<Integrator> integrator = make_integrator(scene, backend, settings);
   Render r;
   r.spectral = renders_spectrally(scene, settings);

@@ -148,4 +148,26 @@ TEST_F(ErrorMessages, help_for_an_unknown_command_is_an_error) {
   expect_one_line_error("merge", 2, {"unknown command 'merge'"});
 }
 
+// 4. A film larger than the machine is refused before the render, naming the keys.
+TEST_F(ErrorMessages, a_film_larger_than_the_machine_names_the_resolution) {
+  const double memory = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
+  if (65536.0 * 65536.0 * 44.0 <= memory) GTEST_SKIP() << "this machine holds a 65536x65536 film";
+  const fs::path scene = write("small.nff", kSmallScene);
+  expect_one_line_error("render " + quoted(scene) + " --width 65536 --height 65536 " + output(), 1,
+                        {"small.nff: render.width x render.height: a 65536x65536 film needs", "more than this machine's"});
+}
+
+TEST_F(ErrorMessages, running_out_of_memory_is_one_line) {
+  // Under a 3 GB address-space limit a 20000x20000 film (17.6 GB) cannot be allocated.
+  const double memory = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
+  if (20000.0 * 20000.0 * 44.0 > memory) GTEST_SKIP() << "the film check refuses this film first";
+  const fs::path scene = write("small.nff", kSmallScene);
+  const CommandResult result = durer::testing::run_durer_in(
+      "ulimit -v 3000000 && ", "render " + quoted(scene) + " --width 20000 --height 20000 --threads 1 " + output());
+  EXPECT_EQ(result.exit_code, 1) << result.output;
+  EXPECT_EQ(nonempty_lines(result.output).size(), 1u) << result.output;
+  EXPECT_NE(result.output.find("error: out of memory"), std::string::npos) << result.output;
+  EXPECT_EQ(result.output.find("bad_alloc"), std::string::npos) << result.output;
+}
+
 }  // namespace
