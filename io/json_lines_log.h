@@ -9,11 +9,9 @@
 
 #include <nlohmann/json.hpp>
 
-namespace durer {
+#include "io/escaped_text.h"
 
-// `text` with every byte that is not part of a valid UTF-8 sequence written as the four
-// characters \xNN (hex); valid text comes back unchanged.
-std::string escape_invalid_utf8(std::string_view text);
+namespace durer {
 
 class JsonLinesLog {
  public:
@@ -23,7 +21,7 @@ class JsonLinesLog {
   JsonLinesLog(const JsonLinesLog&) = delete;
   JsonLinesLog& operator=(const JsonLinesLog&) = delete;
 
-  // Appends `record` as one line, its strings (keys too) escaped as above. Throws
+  // Appends `record` as one line, its strings (keys too) escaped by escape_invalid_utf8. Throws
   // std::runtime_error naming the log when the line cannot be written; the log is then as it
   // was, and the line is kept and written before the next one, so a log that can be written
   // again still gets every line.

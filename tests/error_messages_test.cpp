@@ -170,4 +170,13 @@ TEST_F(ErrorMessages, running_out_of_memory_is_one_line) {
   EXPECT_EQ(result.output.find("bad_alloc"), std::string::npos) << result.output;
 }
 
+// 5. Raw bytes of a file are escaped in its error.
+TEST_F(ErrorMessages, garbage_bytes_in_an_nff_error_are_escaped) {
+  const fs::path scene = write("garbage.nff", std::string("\x1b[2J\x01\xff\x7f zap\n"));
+  const CommandResult result =
+      expect_one_line_error("render " + quoted(scene) + " " + output(), 1, {"garbage.nff:1:", "\\x1b[2J\\x01\\xff\\x7f"});
+  for (const char byte : result.output)
+    EXPECT_TRUE(byte == '\n' || (byte >= 0x20 && byte < 0x7f)) << "raw byte " << int(static_cast<unsigned char>(byte));
+}
+
 }  // namespace
