@@ -40,6 +40,21 @@ class Reader {
     throw SceneError(source_, 0, path_ + (key.empty() ? "" : "." + key) + ": " + message);
   }
 
+  // Runs `read`, which reads the file named at `key`: an error in that file then names this
+  // one and the key too ("scene.json: scene.shapes[2].file: mesh.ply:5: ..."), as a compiler
+  // names the including file. Errors this file's own checks raised pass unchanged.
+  template <class Read>
+  auto included(const std::string& key, Read&& read) const {
+    try {
+      return read();
+    } catch (const SceneError& e) {
+      if (e.file() == source_) throw;
+      throw SceneError(source_, path_ + "." + key, e);
+    } catch (const std::runtime_error& e) {
+      fail(key, e.what());
+    }
+  }
+
   float real(const json& obj, const std::string& key, float fallback) const {
     if (!obj.contains(key)) return fallback;
     return real_value(obj.at(key), key);
@@ -200,14 +215,15 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
   // Geometry from an NFF file comes first, so the JSON can add to it and override its view.
   if (root.contains("include_nff")) {
     const std::string file = top.string(root, "include_nff", "");
-    scene = read_nff_file((base / file).string());
+    scene = top.included("include_nff", [&] { return read_nff_file((base / file).string()); });
     scene.source = source;
     scene.input_files.push_back((base / file).lexically_normal().string());
   }
   // A glTF file likewise: its geometry, materials, camera and lights.
   if (root.contains("include_gltf")) {
     if (root.contains("include_nff")) top.fail("include_gltf", "a scene includes one NFF or one glTF file, not both");
-    scene = read_gltf_file((base / top.string(root, "include_gltf", "")).string());
+    const std::string file = top.string(root, "include_gltf", "");
+    scene = top.included("include_gltf", [&] { return read_gltf_file((base / file).string()); });
     scene.source = source;
   }
   const size_t included_meshes = scene.meshes.size();
@@ -406,8 +422,10 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
         std::optional<uint32_t> material;
         if (s.contains("material")) material = material_of(r, s);
         scene.input_files.push_back((base / r.string(s, "file", "")).lexically_normal().string());
-        add_mesh_file(scene, (base / r.string(s, "file", "")).string(), material, subdivision,
-                      [&] { return material_of(r, json::object()); }, source);
+        r.included("file", [&] {
+          add_mesh_file(scene, (base / r.string(s, "file", "")).string(), material, subdivision,
+                        [&] { return material_of(r, json::object()); }, source);
+        });
       } else if (type == "mesh") {
         TriangleMesh mesh;
         mesh.name = r.string(s, "name", "mesh" + std::to_string(i));

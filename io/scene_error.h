@@ -16,6 +16,12 @@ class SceneError : public std::runtime_error {
                                                        : file + ": " + message)),
         file_(file),
         line_(line) {}
+  // `inner`, raised in a file that `including_file` includes at `key`, named by both
+  // ("scene.json: scene.shapes[2].file: mesh.ply:5: ..."); file() and line() stay the inner one's.
+  SceneError(const std::string& including_file, const std::string& key, const SceneError& inner)
+      : std::runtime_error(escape_unprintable(including_file + ": " + key + ": ") + inner.what()),
+        file_(inner.file()),
+        line_(inner.line()) {}
   const std::string& file() const { return file_; }
   int line() const { return line_; }
 

@@ -179,4 +179,21 @@ TEST_F(ErrorMessages, garbage_bytes_in_an_nff_error_are_escaped) {
     EXPECT_TRUE(byte == '\n' || (byte >= 0x20 && byte < 0x7f)) << "raw byte " << int(static_cast<unsigned char>(byte));
 }
 
+// 6. An error in an included file names the JSON that includes it, and the key.
+TEST_F(ErrorMessages, an_error_in_an_included_ply_names_the_including_json_and_key) {
+  write("bad.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n0\n1\n");
+  const fs::path scene = write(
+      "scene.json", R"({"camera": {"from": [0, -5, 0], "at": [0, 0, 0], "up": [0, 0, 1]},
+        "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 1},
+                   {"type": "mesh", "file": "bad.ply"}]})");
+  expect_one_line_error("render " + quoted(scene) + " " + output(), 1, {"scene.json: scene.shapes[1].file: ", "bad.ply:"});
+}
+
+TEST_F(ErrorMessages, an_error_in_an_included_nff_names_the_including_json) {
+  write("two_vertices.nff", "v\nfrom 0 -5 0\nat 0 0 0\nup 0 0 1\nangle 40\nhither 0\nresolution 8 8\np 2\n0 0 0\n1 0 0\n");
+  const fs::path scene = write("scene.json", R"({"include_nff": "two_vertices.nff"})");
+  expect_one_line_error("render " + quoted(scene) + " " + output(), 1,
+                        {"scene.json: scene.include_nff: ", "two_vertices.nff:8:"});
+}
+
 }  // namespace

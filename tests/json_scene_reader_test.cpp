@@ -220,6 +220,11 @@ TEST(JsonSceneReader, error_in_an_included_nff_names_the_nff_file_and_line) {
   } catch (const SceneError& e) {
     EXPECT_EQ(e.file(), (folder / "bad.nff").string());
     EXPECT_EQ(e.line(), 8);
+    // The message names the JSON that includes it, and the key, first.
+    EXPECT_EQ(std::string(e.what()).rfind((folder / "scene.json").string() + ": scene.include_nff: " +
+                                              (folder / "bad.nff").string() + ":8: ", 0),
+              0u)
+        << e.what();
   }
   fs::remove_all(folder);
 }
