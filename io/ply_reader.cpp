@@ -11,6 +11,9 @@
 #include <limits>
 #include <type_traits>
 
+#include <spdlog/spdlog.h>
+
+#include "io/escaped_text.h"
 #include "io/scene_error.h"
 
 namespace durer {
@@ -168,7 +171,10 @@ Header parse_header(std::string_view data, const std::string& source) {
       }
       header.elements.back().properties.push_back(std::move(p));
     } else {
-      fail("unknown header keyword '" + std::string(key) + "'");
+      // Some writers put free text in the header without 'comment' (Blender 2.47: "Created by
+      // Blender3D 247 ..."); assimp reads such a line as a comment, and so does durer, aloud.
+      spdlog::warn("{}:{}: header line '{}' starts with no PLY keyword; read as a comment", source, line_number,
+                   escape_unprintable(line));
     }
   }
   if (!have_format) throw SceneError(source, 2, "the header has no format line");

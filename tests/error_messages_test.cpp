@@ -196,4 +196,16 @@ TEST_F(ErrorMessages, an_error_in_an_included_nff_names_the_including_json) {
                         {"scene.json: scene.include_nff: ", "two_vertices.nff:8:"});
 }
 
+// 7. Free text in a PLY header (Blender 2.47) is read as a comment, with a warning.
+TEST_F(ErrorMessages, a_ply_header_line_without_comment_is_read_with_a_warning) {
+  const fs::path mesh =
+      write("blender.ply", std::string("ply\nformat ascii 1.0\nCreated by Blender3D 247 - www.blender.org\n") +
+                               kTrianglePlyBody);
+  const CommandResult result = run_durer("render " + quoted(mesh) + " --width 8 --height 8 " + output());
+  EXPECT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_NE(result.output.find("blender.ply:3: header line 'Created by Blender3D 247"), std::string::npos)
+      << result.output;
+  EXPECT_TRUE(fs::exists(folder_ / "out.exr"));
+}
+
 }  // namespace
