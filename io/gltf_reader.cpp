@@ -679,6 +679,41 @@ void check_geometry(Scene& scene, const std::string& path) {
           throw SceneError(path, 0, "a node transform is not finite or beyond 1e17");
 }
 
+// File-system callbacks for read_gltf_file: the glTF itself and the files inside its folder.
+// tinygltf opens a buffer or image as its folder (GetBaseDir: up to the last '/'), a '/' and
+// the URI (tiny_gltf.h FindFile, JoinPath); a URI that is absolute or has a '..' component
+// is refused here, before anything is opened, and kept for the error message.
+struct GltfFolder {
+  std::string gltf;     // the glTF file, as given
+  std::string folder;   // its folder, as tinygltf joins it; empty: the working folder
+  std::string refused;  // the first URI refused
+};
+
+bool inside_gltf_folder(const std::string& path, GltfFolder& files) {
+  if (path == files.gltf) return true;
+  std::string uri = path;
+  if (!files.folder.empty()) {
+    const std::string prefix = files.folder.back() == '/' ? files.folder : files.folder + "/";
+    uri = path.rfind(prefix, 0) == 0 ? path.substr(prefix.size()) : path;
+  }
+  bool escapes = uri.empty() || uri.front() == '/';
+  for (const fs::path& part : fs::path(uri)) escapes = escapes || part == "..";
+  if (escapes && files.refused.empty()) files.refused = uri;
+  return !escapes;
+}
+
+bool folder_file_exists(const std::string& path, void* files) {
+  return inside_gltf_folder(path, *static_cast<GltfFolder*>(files)) && tinygltf::FileExists(path, nullptr);
+}
+
+bool folder_file_read(std::vector<unsigned char>* out, std::string* error, const std::string& path, void* files) {
+  if (!inside_gltf_folder(path, *static_cast<GltfFolder*>(files))) {
+    if (error) *error += "'" + path + "' is outside the glTF's folder\n";
+    return false;
+  }
+  return tinygltf::ReadWholeFile(out, error, path, nullptr);
+}
+
 // File-system callbacks for read_gltf_memory: nothing exists, nothing can be read.
 bool no_file_exists(const std::string&, void*) { return false; }
 std::string unexpanded_path(const std::string& path, void*) { return path; }
@@ -710,11 +745,17 @@ Scene read_gltf_file(const std::string& path) {
   EncodedImages images;
   images.model = &model;
   loader.SetImageLoader(keep_encoded_image, &images);
+  // Paths are not expanded (tinygltf's default expands ~ and $VARIABLES) and stay in the folder.
+  GltfFolder files{path, path.find_last_of('/') == std::string::npos ? "" : path.substr(0, path.find_last_of('/')), ""};
+  loader.SetFsCallbacks({folder_file_exists, unexpanded_path, folder_file_read, no_file_written, &files});
   std::string error, warning;
   std::string ext = fs::path(path).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
   const bool ok = ext == ".glb" ? loader.LoadBinaryFromFile(&model, &error, &warning, path)
                                 : loader.LoadASCIIFromFile(&model, &error, &warning, path);
+  if (!files.refused.empty())
+    throw SceneError(path, 0, "URI '" + files.refused + "' leaves the glTF's folder (an absolute path or '..'); " +
+                                  "buffers and images must lie in the folder or below it");
   report_load(ok, error, warning, path);
   Scene scene = scene_from_model(model, images, path);
   // The files beside the glTF that it loaded: external buffers and images.

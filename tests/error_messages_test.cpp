@@ -208,4 +208,19 @@ TEST_F(ErrorMessages, a_ply_header_line_without_comment_is_read_with_a_warning) 
   EXPECT_TRUE(fs::exists(folder_ / "out.exr"));
 }
 
+// 8. A glTF reads buffers only from its own folder.
+TEST_F(ErrorMessages, a_gltf_buffer_outside_its_folder_is_refused) {
+  write_triangle_buffer(folder_ / "outside.bin");
+  const fs::path up = write("model/up.gltf", triangle_gltf("../outside.bin"));
+  expect_one_line_error("render " + quoted(up) + " " + output(), 1, {"up.gltf: URI '../outside.bin' leaves"});
+  const fs::path absolute = write("model/absolute.gltf", triangle_gltf((folder_ / "outside.bin").string()));
+  expect_one_line_error("render " + quoted(absolute) + " " + output(), 1,
+                        {"absolute.gltf: URI '" + (folder_ / "outside.bin").string() + "' leaves"});
+  // The same buffer inside the folder reads.
+  write_triangle_buffer(folder_ / "model" / "inside.bin");
+  const fs::path inside = write("model/inside.gltf", triangle_gltf("inside.bin"));
+  const CommandResult result = run_durer("render " + quoted(inside) + " --width 8 --height 8 " + output());
+  EXPECT_EQ(result.exit_code, 0) << result.output;
+}
+
 }  // namespace
