@@ -578,11 +578,20 @@ struct NodeWalk {
   std::vector<Placement> meshes, cameras, lights;
 };
 
+// Deeper than any modelling tool nests, shallow enough for the recursion's stack.
+constexpr int kMaxNodeDepth = 1000;
+
+// on_path: the nodes from the root to this one; meeting one of them again is a cycle, while
+// a node reached twice by different paths (an instance) is not.
 void walk(const tinygltf::Model& model, int node_index, const Affine3& parent, int depth, NodeWalk& out,
-          const std::string& path) {
+          const std::string& path, std::vector<char>& on_path) {
   if (node_index < 0 || size_t(node_index) >= model.nodes.size())
     throw SceneError(path, 0, "node " + std::to_string(node_index) + " does not exist");
-  if (depth > 1000) throw SceneError(path, 0, "the node hierarchy has a cycle");
+  if (on_path[size_t(node_index)])
+    throw SceneError(path, 0, "the node hierarchy has a cycle (node " + std::to_string(node_index) + " is its own ancestor)");
+  if (depth > kMaxNodeDepth)
+    throw SceneError(path, 0, "node hierarchy deeper than " + std::to_string(kMaxNodeDepth) + " levels");
+  on_path[size_t(node_index)] = 1;
   const tinygltf::Node& node = model.nodes[size_t(node_index)];
   const Affine3 world = parent * node_transform(node);
   if (node.mesh >= 0) {
@@ -595,7 +604,8 @@ void walk(const tinygltf::Model& model, int node_index, const Affine3& parent, i
     const int light = int(number(*l, "light", -1));
     if (light >= 0 && size_t(light) < model.lights.size()) out.lights.push_back({light, world});
   }
-  for (int child : node.children) walk(model, child, world, depth + 1, out, path);
+  for (int child : node.children) walk(model, child, world, depth + 1, out, path, on_path);
+  on_path[size_t(node_index)] = 0;
 }
 
 // Returns false, with a warning, for a camera durer cannot use (the scene is framed instead).
@@ -821,7 +831,8 @@ Scene scene_from_model(tinygltf::Model& model, const EncodedImages& images, cons
     for (size_t i = 0; i < model.nodes.size(); ++i)
       if (!is_child[i]) roots.push_back(int(i));
   }
-  for (int root : roots) walk(model, root, Affine3::identity(), 0, nodes, path);
+  std::vector<char> on_path(model.nodes.size(), 0);
+  for (int root : roots) walk(model, root, Affine3::identity(), 0, nodes, path, on_path);
 
   const AccessorReader reader(model, path);
   std::vector<int> uses(model.meshes.size(), 0);

@@ -223,4 +223,21 @@ TEST_F(ErrorMessages, a_gltf_buffer_outside_its_folder_is_refused) {
   EXPECT_EQ(result.exit_code, 0) << result.output;
 }
 
+// 9. A deep hierarchy is not a cycle, and a cycle still is.
+TEST_F(ErrorMessages, a_deep_gltf_node_chain_is_reported_as_deep_not_as_a_cycle) {
+  std::string nodes;
+  const int depth = 100000;
+  for (int i = 0; i < depth; ++i)
+    nodes += (i ? "," : "") + (i + 1 < depth ? "{\"children\": [" + std::to_string(i + 1) + "]}" : std::string("{}"));
+  const fs::path deep = write("deep.gltf", R"({"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [)" +
+                                               nodes + "]}");
+  const CommandResult result =
+      expect_one_line_error("render " + quoted(deep) + " " + output(), 1, {"deep.gltf: node hierarchy deeper than"});
+  EXPECT_EQ(result.output.find("cycle"), std::string::npos) << result.output;
+
+  const fs::path cycle = write("cycle.gltf", R"({"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}],
+    "nodes": [{"children": [1]}, {"children": [0]}]})");
+  expect_one_line_error("render " + quoted(cycle) + " " + output(), 1, {"cycle.gltf: the node hierarchy has a cycle"});
+}
+
 }  // namespace
