@@ -4,6 +4,7 @@
 #include <functional>
 #include <fstream>
 #include <iostream>
+#include <new>
 #include <optional>
 #include <sstream>
 
@@ -297,6 +298,7 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
   for (const std::string& out : written) {
     const fs::path folder = fs::path(out).has_parent_path() ? fs::path(out).parent_path() : fs::path(".");
     if (!fs::is_directory(folder)) throw std::runtime_error(out + ": folder " + folder.string() + " does not exist");
+    if (fs::is_directory(out)) throw std::runtime_error(out + ": is a folder");
   }
 
   for (const std::string& out : outputs)
@@ -469,6 +471,11 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
+    // `durer merge --help`: the help of a command that does not exist is an error, not the whole help.
+    if (app.get_subcommands().empty() && argc > 1 && std::string(argv[1]).rfind('-', 0) != 0) {
+      fmt::print(stderr, "durer: error: unknown command '{}' (render, batch, trace, spd, diff; see --help)\n", argv[1]);
+      return 2;
+    }
     // `durer --help` documents every command's options, not just the command names.
     if (app.get_subcommands().empty()) {
       std::cout << app.help("", CLI::AppFormatMode::All);
@@ -507,6 +514,9 @@ int main(int argc, char** argv) {
     if (*trace) return run_trace(trace_scene, pixel[0], pixel[1], trace_sample, trace_overrides);
     if (*spd) return run_spd(spd_name, spd_size, spd_output);
     if (*diff) return run_diff_command(diff_arguments);
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr, "durer: error: out of memory: the scene or the image needs more memory than is free\n");
+    return 1;
   } catch (const std::exception& e) {
     fmt::print(stderr, "durer: error: {}\n", e.what());
     return 1;

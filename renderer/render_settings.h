@@ -62,7 +62,8 @@ enum class IntegratorKind {
 // times that under a sanitizer); the tracing threads' 256 MB stacks hold this depth in every
 // build with room to spare, so no depth a user can ask for overflows them.
 inline constexpr int kMaxRecursionDepth = 10000;
-// The largest image side: a 65536^2 film of RGB floats is 48 GiB, beyond any machine's memory.
+// The largest image side the settings take; whether the film fits the machine is checked
+// against its memory when the render is assembled (apps/render_assembly.cpp).
 inline constexpr int kMaxImageSide = 65536;
 inline constexpr int kMaxSamplesPerPixel = 1 << 20;
 
