@@ -7,6 +7,7 @@
 #include <OpenImageIO/filesystem.h>
 
 #include "io/atomic_file.h"
+#include "io/image_metadata.h"
 
 namespace durer {
 namespace {
@@ -14,14 +15,14 @@ namespace {
 // A plugin that writes the file itself may not check its writes; reading every pixel back
 // shows whether what reached the disk is the whole image.
 void verify_written_image(const std::string& target, const std::string& written, const OIIO::ImageSpec& spec) {
-  auto in = OIIO::ImageInput::open(written);
-  if (!in) throw std::runtime_error(target + ": the written image cannot be read back: " + OIIO::geterror());
-  const OIIO::ImageSpec& read = in->spec();
-  if (read.width != spec.width || read.height != spec.height || read.nchannels != spec.nchannels)
-    throw std::runtime_error(target + ": the written image reads back with another size or channel count");
-  std::vector<float> pixels(size_t(read.width) * size_t(read.height) * size_t(read.nchannels));
-  if (!in->read_image(0, 0, 0, read.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()))
-    throw std::runtime_error(target + ": the written image is incomplete: " + in->geterror());
+  {
+    auto in = OIIO::ImageInput::open(written);
+    if (!in) throw std::runtime_error(target + ": the written image cannot be read back: " + OIIO::geterror());
+    const OIIO::ImageSpec& read = in->spec();
+    if (read.width != spec.width || read.height != spec.height || read.nchannels != spec.nchannels)
+      throw std::runtime_error(target + ": the written image reads back with another size or channel count");
+  }
+  if (!image_decodes_completely(written)) throw std::runtime_error(target + ": the written image is incomplete");
 }
 
 }  // namespace

@@ -110,6 +110,7 @@ Rgb WhittedDirectLighting::direct_lighting(const Hit& hit, const Material& m, co
   Rgb sum(0.0f);
   if (m.kd <= 0 && m.ks <= 0) return sum;
   const Vec3 viewer_side = face_forward(hit.geometric_normal, to_viewer);
+  const PhongBSDF bsdf(m, n);
   for (size_t i = 0; i < scene_.point_lights.size(); ++i) {
     const PointLight& light = scene_.point_lights[i];
     const Vec3 to_light = light.directional ? -light.direction : light.position - hit.point;
@@ -130,7 +131,7 @@ Rgb WhittedDirectLighting::direct_lighting(const Hit& hit, const Material& m, co
       const float distance2 = length_squared(to_light);
       const Vec3 l = to_light / std::sqrt(distance2);
       const Rgb strength = (light.falloff && !light.directional ? light.intensity / distance2 : light.intensity) * spot;
-      contribution = PhongBSDF(m, n).eval(to_viewer, l) * strength;
+      contribution = bsdf.eval(to_viewer, l) * strength;
       sum += contribution;
     }
     if (node) {
