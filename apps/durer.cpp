@@ -106,8 +106,9 @@ struct SettingOverrides {
         "Same as --triangles watertight, the default");
     app.add_option("--integrator", integrator,
                    "How light is transported: whitted (default: Whitted recursion with the distribution effects: "
-                   "area lights, glossy, depth of field, motion blur, dispersion)")
-        ->check(CLI::IsMember(std::vector<std::string>{"whitted"}));
+                   "area lights, glossy, depth of field, motion blur, dispersion) or path (path tracing: "
+                   "global illumination with next-event estimation and MIS; --max-depth counts bounces)")
+        ->check(CLI::IsMember(std::vector<std::string>{"whitted", "path"}));
     app.add_option("--pixel-sampling", pixel_sampling,
                    "Anti-aliasing: uniform (default: --spp samples laid out by --pixel-pattern), adaptive-contrast "
                    "(Whitted: sample the pixel corners, subdivide where they differ by more than "

@@ -49,12 +49,16 @@ std::vector<PointLight> thumbnail_light_rig(const Bounds3& bounds_in, const Came
   const float reach = 3.0f * radius;
   auto place = [&](float r, float u, float f) { return center + normalize(right * r + up * u + forward * f) * reach; };
   PointLight key, fill, back;
+  // Irradiances (the rig's lights have no fall-off) of pi times a white surface's exitance:
+  // glTF and mesh files are in physical units (Lambert rho / pi), and a white diffuse surface
+  // facing the key light has radiance 0.75.
+  constexpr float kPi = 3.14159265358979323846f;
   key.position = place(-1.0f, 1.2f, -1.0f);  // upper left, on the camera's side
-  key.intensity = Rgb(0.75f);
+  key.intensity = Rgb(0.75f * kPi);
   fill.position = place(1.2f, 0.2f, -0.8f);  // right, lower, also in front
-  fill.intensity = Rgb(0.3f);
+  fill.intensity = Rgb(0.3f * kPi);
   back.position = place(0.3f, 1.0f, 1.3f);  // above and behind the subject
-  back.intensity = Rgb(0.35f);
+  back.intensity = Rgb(0.35f * kPi);
   return {key, fill, back};
 }
 

@@ -270,6 +270,7 @@ class MaterialReader {
 
   Material read(const tinygltf::Material& g) {
     Material m;
+    m.model = MaterialModel::Gltf;
     m.name = g.name;
     m.from_pbr = true;
     const auto& pbr = g.pbrMetallicRoughness;
@@ -810,6 +811,11 @@ Scene scene_from_model(tinygltf::Model& model, const EncodedImages& images, cons
   const uint32_t default_material = uint32_t(scene.materials.size());
   {
     Material plain;  // glTF's default material: white, rough, not metallic
+    plain.model = MaterialModel::Gltf;
+    plain.from_pbr = true;
+    plain.pbr.metallic = 0.0f;
+    plain.pbr.roughness = 1.0f;
+    pbr_to_phong(plain.pbr, plain);
     plain.name = "default";
     plain.shininess = 0;
     scene.materials.push_back(plain);

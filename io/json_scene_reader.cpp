@@ -159,8 +159,128 @@ void read_dispersion_and_absorption(const Reader& r, const json& j, Material& m)
   }
 }
 
-Material read_material(const Reader& r, const json& j, const std::string& name) {
+// Phong exponents at or above this are mirrors (renderer/material.cpp's limit).
+constexpr float kMirrorExponent = 10000.0f;
+
+// Walter et al. 2007 (§5.2): a GGX width α matches a Phong exponent of 2 / α² − 2. Whitted's
+// glossy lobes use it for the microfacet materials; 0 (a mirror) below α = 1e-3.
+float phong_exponent_of_alpha(float alpha) {
+  if (alpha < 1e-3f) return 0.0f;
+  const float n = 2.0f / (alpha * alpha) - 2.0f;
+  return n >= kMirrorExponent ? 0.0f : std::max(n, 1e-3f);
+}
+
+// The microfacet width: "alpha" (GGX α, as Mitsuba 3's) or "roughness" (perceptual, α =
+// roughness², as glTF and Blender's Principled BSDF), not both; each in [0, 1].
+float read_microfacet_alpha(const Reader& r, const json& j) {
+  if (j.contains("alpha") && j.contains("roughness")) r.fail("roughness", "give \"alpha\" or \"roughness\", not both");
+  if (j.contains("roughness")) {
+    const float roughness = r.real(j, "roughness", 0.0f);
+    if (!(roughness >= 0 && roughness <= 1)) r.fail("roughness", "must be in [0, 1]");
+    return roughness * roughness;
+  }
+  const float alpha = r.real(j, "alpha", 0.0f);
+  if (!(alpha >= 0 && alpha <= 1)) r.fail("alpha", "must be in [0, 1]");
+  return alpha;
+}
+
+Rgb read_reflectance(const Reader& r, const json& j, const std::string& key, Rgb fallback) {
+  const Rgb c = r.vec3(j, key, fallback);
+  if (c.x < 0 || c.y < 0 || c.z < 0) r.fail(key, "must not be negative");
+  return c;
+}
+
+// Unknown parameters of a typed material are errors: a misspelt "roughnes" would otherwise
+// render a mirror without a word.
+void check_material_keys(const Reader& r, const json& j, const std::string& type,
+                         std::initializer_list<const char*> allowed) {
+  for (const auto& [key, value] : j.items()) {
+    if (key == "type") continue;
+    if (std::find_if(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; }) != allowed.end()) continue;
+    std::string list;
+    for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+    r.fail(key, "unknown parameter of a " + type + " material (it takes " + list + ")");
+  }
+}
+
+// The physically based materials: "type": "diffuse" | "conductor" | "dielectric" | "gltf"
+// (docs/scene-formats.md). Their Phong fields are set too, as Whitted's recursion (mirror,
+// refraction, glossy lobes) reads them; direct light is the BSDF's own in every integrator.
+Material read_typed_material(const Reader& r, const json& j, const std::string& name, const std::string& type) {
   Material m;
+  m.name = name;
+  if (type == "diffuse") {
+    check_material_keys(r, j, type, {"reflectance", "emission"});
+    m.model = MaterialModel::Diffuse;
+    m.color = read_reflectance(r, j, "reflectance", Rgb(0.5f));
+    m.kd = 1;
+  } else if (type == "conductor") {
+    check_material_keys(r, j, type, {"alpha", "roughness", "eta", "k", "f0", "emission"});
+    m.model = MaterialModel::Conductor;
+    m.microfacet_alpha = read_microfacet_alpha(r, j);
+    if (j.contains("f0") && (j.contains("eta") || j.contains("k"))) r.fail("f0", "give \"f0\" or \"eta\" and \"k\", not both");
+    Rgb f0(1.0f);
+    if (j.contains("eta") || j.contains("k")) {
+      m.complex_ior = true;
+      m.conductor_eta = r.vec3_required(j, "eta");
+      m.conductor_k = r.vec3(j, "k", Rgb(0.0f));
+      for (int i = 0; i < 3; ++i) {
+        if (!(m.conductor_eta[i] > 0)) r.fail("eta", "must be positive");
+        if (m.conductor_k[i] < 0) r.fail("k", "must not be negative");
+        const float n = m.conductor_eta[i], k = m.conductor_k[i];
+        f0[i] = ((n - 1) * (n - 1) + k * k) / ((n + 1) * (n + 1) + k * k);
+      }
+    } else {
+      f0 = read_reflectance(r, j, "f0", Rgb(1.0f));
+      if (f0.x > 1 || f0.y > 1 || f0.z > 1) r.fail("f0", "components must be in [0, 1]");
+    }
+    m.specular_color = f0;
+    m.kd = 0;
+    m.ks = 1;
+    m.glossy_exponent = phong_exponent_of_alpha(m.microfacet_alpha);
+    m.shininess = m.glossy_exponent;
+  } else if (type == "dielectric") {
+    check_material_keys(r, j, type, {"ior", "alpha", "roughness", "thin", "transmission_color", "dispersion",
+                                     "absorption", "attenuation_color", "attenuation_distance"});
+    m.model = MaterialModel::Dielectric;
+    m.ior = r.real(j, "ior", 1.5f);
+    if (!(m.ior > 0)) r.fail("ior", "must be positive");
+    m.microfacet_alpha = read_microfacet_alpha(r, j);
+    m.thin_walled = r.boolean(j, "thin", false);
+    if (m.thin_walled && m.microfacet_alpha > 0) r.fail("thin", "a thin dielectric is smooth (alpha 0)");
+    m.transmission_color = read_reflectance(r, j, "transmission_color", Rgb(1.0f));
+    read_dispersion_and_absorption(r, j, m);
+    m.kd = 0;
+    m.transmittance = 1;
+    m.transmission_glossy_exponent = phong_exponent_of_alpha(m.microfacet_alpha);
+  } else if (type == "gltf") {
+    check_material_keys(r, j, type, {"base_color", "metallic", "roughness", "ior", "transmission", "emission"});
+    m.model = MaterialModel::Gltf;
+    m.from_pbr = true;
+    m.pbr.base_color = read_reflectance(r, j, "base_color", Rgb(1.0f));
+    m.pbr.metallic = r.real(j, "metallic", 1.0f);
+    m.pbr.roughness = r.real(j, "roughness", 1.0f);
+    m.pbr.transmission = r.real(j, "transmission", 0.0f);
+    if (!(m.pbr.metallic >= 0 && m.pbr.metallic <= 1)) r.fail("metallic", "must be in [0, 1]");
+    if (!(m.pbr.roughness >= 0 && m.pbr.roughness <= 1)) r.fail("roughness", "must be in [0, 1]");
+    if (!(m.pbr.transmission >= 0 && m.pbr.transmission <= 1)) r.fail("transmission", "must be in [0, 1]");
+    pbr_to_phong(m.pbr, m);
+    m.ior = r.real(j, "ior", 1.5f);
+    if (!(m.ior >= 1)) r.fail("ior", "must be at least 1");
+    m.thin_walled = true;
+  } else {
+    r.fail("type", "unknown material type '" + type + "' (diffuse, conductor, dielectric, gltf, phong)");
+  }
+  m.emission = read_reflectance(r, j, "emission", m.emission);
+  return m;
+}
+
+Material read_material(const Reader& r, const json& j, const std::string& name) {
+  if (!j.is_object()) r.fail("", "a material is an object");
+  const std::string type = r.string(j, "type", "phong");
+  if (type != "phong") return read_typed_material(r, j, name, type);
+  Material m;
+  m.model = MaterialModel::Phong;
   m.name = name;
   m.color = r.vec3(j, "color", m.color);
   m.kd = r.real(j, "kd", m.kd);
@@ -246,6 +366,7 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
       auto it = material_ids.find("default");
       if (it != material_ids.end()) return it->second;
       Material plain;
+      plain.model = MaterialModel::Phong;
       plain.name = "default";
       material_ids["default"] = uint32_t(scene.materials.size());
       scene.materials.push_back(plain);
@@ -298,7 +419,7 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
       const std::string name = r.string(s, key, "");
       if (!name.empty() && !parse(name, field)) r.fail(key, "unknown value '" + name + "' (" + allowed + ")");
     };
-    choice("integrator", parse_integrator, rs.integrator, "whitted");
+    choice("integrator", parse_integrator, rs.integrator, "whitted, path");
     choice("pixel_sampling", parse_pixel_sampling, rs.pixel_sampling, "uniform, adaptive-contrast, adaptive-variance");
     choice("pixel_pattern", parse_sample_pattern, rs.pixel_pattern, "regular, random, stratified, sobol");
     choice("light_sampling", parse_sample_pattern, rs.light_pattern, "regular, random, stratified");
@@ -483,7 +604,11 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
     }
   }
   subdivide_meshes(scene, 0, included_meshes, scene_subdivision, source);
-  if (scene.materials.empty()) scene.materials.push_back(Material{});
+  if (scene.materials.empty()) {
+    Material plain;
+    plain.model = MaterialModel::Phong;
+    scene.materials.push_back(plain);
+  }
   scene.finalize();
   return scene;
 }

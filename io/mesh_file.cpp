@@ -59,6 +59,7 @@ Scene mesh_file_scene(const std::string& path) {
   uint32_t material = 0;
   if (file.materials.empty()) {
     Material plain;
+    plain.model = MaterialModel::Phong;
     plain.name = "default";
     scene.materials.push_back(plain);
   } else {

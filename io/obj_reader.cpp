@@ -16,6 +16,7 @@ namespace {
 
 Material material_from_mtl(const tinyobj::material_t& m) {
   Material out;
+  out.model = MaterialModel::Phong;  // MTL's Kd is an albedo, in physical units
   out.name = m.name;
   out.color = {m.diffuse[0], m.diffuse[1], m.diffuse[2]};
   out.kd = 1.0f;
@@ -171,7 +172,11 @@ ObjModel model_from_reader(const tinyobj::ObjReader& reader, const std::string& 
         m = plain;
         needed = true;
       }
-    if (needed) model.materials.push_back(Material{});
+    if (needed) {
+      Material plain;
+      plain.model = MaterialModel::Phong;
+      model.materials.push_back(plain);
+    }
   }
   if (any_normal)
     for (Vec3& n : mesh.normals) {

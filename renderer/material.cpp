@@ -39,6 +39,11 @@ Material Material::at(float s, float t) const {
   // Field by field, leaving out the name and the textures: this runs at every textured hit,
   // and copying strings and shared pointers there would cost more than the lookups.
   Material r;
+  r.model = model;
+  r.microfacet_alpha = microfacet_alpha;
+  r.complex_ior = complex_ior;
+  r.conductor_eta = conductor_eta;
+  r.conductor_k = conductor_k;
   r.color = color;
   r.kd = kd;
   r.ks = ks;

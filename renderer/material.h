@@ -3,6 +3,7 @@
 // T (transmitted fraction) and ior.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -21,11 +22,23 @@ struct MetallicRoughness {
   float transmission = 0.0f;  // KHR_materials_transmission's factor
 };
 
+// Which scattering model a material's parameters describe, and so which BSDF shades it.
+//  - NffPhong: NFF's `f` record with the SPD's meaning (Haines 1987; Whitted 1980): the diffuse
+//    term is Kd C cos θ with no 1/π, the highlight Ks cos^n. Not a physical model: NFF files
+//    keep the pictures the SPD defines.
+//  - Phong: the same parameters in physical units, as JSON and mesh-file materials use them:
+//    Lambert Kd C / π and the energy-normalised Phong highlight Ks (n + 2) / 2π cos^n
+//    (Lafortune and Willems 1994), so that radiance is radiance.
+//  - Diffuse, Conductor, Dielectric, Gltf: the physically based BSDFs of shading/bsdfs.h:
+//    Lambert, GGX conductor and dielectric (smooth below a tiny α), glTF 2.0 metallic-roughness.
+enum class MaterialModel : uint8_t { NffPhong, Phong, Diffuse, Conductor, Dielectric, Gltf };
+
 // How a surface's coverage (its alpha) is used (glTF alphaMode).
 enum class AlphaMode { Opaque, Mask, Blend };
 
 struct Material {
   std::string name;
+  MaterialModel model = MaterialModel::NffPhong;
   Rgb color{1, 1, 1};       // diffuse reflectance colour
   float kd = 1.0f;          // diffuse weight
   float ks = 0.0f;          // Phong highlight and mirror-reflection weight
@@ -64,6 +77,13 @@ struct Material {
   // Textures, looked up at the hit's texture coordinates (null where absent). With
   // `pbr`, they modulate its base colour (RGB and alpha), roughness (G) and metallic (B) and
   // transmission (R), and the Phong parameters are re-derived per hit.
+  // The microfacet models (Conductor, Dielectric): the GGX (Trowbridge–Reitz) width α, as
+  // Mitsuba 3's `alpha` (0: smooth). Conductors: the complex index eta + i k per channel
+  // when `complex_ior`, else Schlick's approximation with F0 = specular_color.
+  float microfacet_alpha = 0.0f;
+  bool complex_ior = false;
+  Rgb conductor_eta{0, 0, 0}, conductor_k{0, 0, 0};
+
   std::shared_ptr<const Texture> color_texture;
   std::shared_ptr<const Texture> metallic_roughness_texture;
   std::shared_ptr<const Texture> transmission_texture;
@@ -72,6 +92,8 @@ struct Material {
   MetallicRoughness pbr;
 
   bool is_dielectric() const { return transmittance > 0.0f; }
+  // Whether the diffuse term carries Lambert's 1/π: every model but NFF's.
+  bool physical() const { return model != MaterialModel::NffPhong; }
   bool is_dispersive() const { return is_dielectric() && dispersion.dispersive(); }
   bool absorbs() const { return absorption != Rgb(0.0f); }
   bool textured() const {

@@ -15,6 +15,7 @@ std::string SettingError::option() const {
 
 bool parse_integrator(const std::string& name, IntegratorKind& out) {
   if (name == "whitted") out = IntegratorKind::Whitted;
+  else if (name == "path") out = IntegratorKind::Path;
   else return false;
   return true;
 }
@@ -22,6 +23,7 @@ bool parse_integrator(const std::string& name, IntegratorKind& out) {
 const char* integrator_name(IntegratorKind k) {
   switch (k) {
     case IntegratorKind::Whitted: return "whitted";
+    case IntegratorKind::Path: return "path";
   }
   return "?";
 }

@@ -55,6 +55,7 @@ struct CropWindow {
 // Which integrator solves for the light along camera rays (shading/integrators.h builds it).
 enum class IntegratorKind {
   Whitted,  // Whitted recursion with the distribution effects (Cook et al. 1984)
+  Path,     // unidirectional path tracing with next-event estimation and MIS (Kajiya 1986)
 };
 
 // The deepest recursion any source (command line, scene file, manifest) may ask for. Whitted's
@@ -144,7 +145,7 @@ class SettingError : public std::invalid_argument {
 void validate_render_settings(const RenderSettings& settings);
 
 // Names of the enumerations, as the scene format and the command line spell them.
-bool parse_integrator(const std::string& name, IntegratorKind& out);                // whitted
+bool parse_integrator(const std::string& name, IntegratorKind& out);                // whitted, path
 const char* integrator_name(IntegratorKind k);
 bool parse_sample_pattern(const std::string& name, SamplePattern& out);     // regular|random|stratified|sobol
 bool parse_pixel_sampling(const std::string& name, PixelSampling& out);     // uniform|adaptive-contrast|adaptive-variance

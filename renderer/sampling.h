@@ -10,6 +10,7 @@
 namespace durer {
 
 constexpr float kPi = 3.14159265358979323846f;
+constexpr float kInvPi = 0.31830988618379067154f;
 
 // Shirley & Chiu, "A Low Distortion Map Between Disk and Square" (JGT 1997): keeps strata
 // of the square compact on the disk, so stratified lens and light samples stay stratified.

@@ -2,6 +2,8 @@ add_library(durer_shading STATIC
   area_light.cpp
   bsdf.cpp
   lights.cpp
+  material_bsdf.cpp
+  path_integrator.cpp
   integrators.cpp
   spectrum.cpp
   whitted_integrator.cpp

@@ -22,10 +22,17 @@ Rgb PhongBSDF::eval(const Vec3& wo, const Vec3& wi, uint8_t which) const {
   const float cos_l = dot(n_, wi);
   if (cos_l <= 0) return Rgb(0.0f);
   Rgb result(0.0f);
-  if (which & kLobeDiffuse) result = m_.color * (m_.kd * cos_l);
+  const bool physical = m_.physical();
+  if (which & kLobeDiffuse) result = m_.color * (m_.kd * cos_l * (physical ? kInvPi : 1.0f));
   if ((which & kLobeGlossy) && m_.ks > 0 && m_.shininess > 0) {
     const float cos_r = dot(reflect(-wi, n_), wo);
-    if (cos_r > 0) result += m_.specular_color * (m_.ks * std::pow(cos_r, m_.shininess));
+    if (cos_r > 0) {
+      // NFF: Ks cos^n per unit of light strength. Physical: the normalised Phong BRDF
+      // Ks (n + 2) / 2π cos^n (Lafortune and Willems 1994) times the foreshortening.
+      const float lobe = std::pow(cos_r, m_.shininess);
+      const float scale = physical ? (m_.shininess + 2.0f) * (0.5f * kInvPi) * cos_l : 1.0f;
+      result += m_.specular_color * (m_.ks * lobe * scale);
+    }
   }
   return result;
 }
@@ -33,9 +40,12 @@ Rgb PhongBSDF::eval(const Vec3& wo, const Vec3& wi, uint8_t which) const {
 PhongBSDF::LobeChoice PhongBSDF::choice(const Vec3& wo) const {
   LobeChoice c;
   // Each lobe in proportion to the light it returns from uniform illumination: pi Kd for the
-  // diffuse term (no 1/pi in NFF's), 2 pi Ks / (n + 1) for the highlight.
-  if (m_.kd > 0) c.diffuse = kPi * m_.kd * luminance(m_.color);
-  if (m_.ks > 0 && m_.shininess > 0) c.highlight = 2.0f * kPi * m_.ks * luminance(m_.specular_color) / (m_.shininess + 1);
+  // diffuse term (no 1/pi in NFF's), 2 pi Ks / (n + 1) for the highlight; in physical units
+  // Kd and about Ks (the normalised lobe's albedo at normal incidence).
+  const bool physical = m_.physical();
+  if (m_.kd > 0) c.diffuse = (physical ? 1.0f : kPi) * m_.kd * luminance(m_.color);
+  if (m_.ks > 0 && m_.shininess > 0)
+    c.highlight = (physical ? 1.0f : 2.0f * kPi / (m_.shininess + 1)) * m_.ks * luminance(m_.specular_color);
   if (m_.ks > 0 && m_.glossy_exponent <= 0) c.mirror = m_.ks * luminance(m_.specular_color);
   if (m_.is_dielectric()) {
     const float cos_i = dot(wo, n_);

@@ -1,5 +1,6 @@
 #include "shading/integrators.h"
 
+#include "shading/path_integrator.h"
 #include "shading/whitted_integrator.h"
 
 namespace durer {
@@ -25,6 +26,8 @@ std::unique_ptr<Integrator> make_integrator(const Scene& scene, const Intersecto
         return std::make_unique<SpectralWhittedIntegrator>(scene, intersector, options);
       return std::make_unique<WhittedIntegrator>(scene, intersector, options);
     }
+    case IntegratorKind::Path:
+      return std::make_unique<PathIntegrator>(scene, intersector, PathOptions::from(settings));
   }
   throw SettingError("integrator", "unknown integrator");
 }

@@ -20,10 +20,7 @@ WhittedDirectLighting::WhittedDirectLighting(const Scene& scene, const Intersect
 }
 
 bool WhittedDirectLighting::passes_through(const Material& m, const Hit& hit, SampleContext& context) {
-  if (!m.has_holes()) return false;
-  const float c = m.coverage(hit.tex_s, hit.tex_t);
-  if (c >= 1.0f) return false;
-  return c <= 0.0f || context.rng.next_float() >= c;
+  return passes_through_hole(m, hit, context.rng);
 }
 
 bool WhittedDirectLighting::shadow_blocked(const Ray& ray, SampleContext& context) const {
@@ -358,7 +355,7 @@ Rgb WhittedDirectLighting::area_lighting(const Hit& hit, const Material& m, cons
     }
     if (exact_lit) {
       // The quad's closed form covers kd times the colour; light_sum's samples carry theirs.
-      sum += light_sum / float(count) + m.color * exact_sum * m.kd;
+      sum += light_sum / float(count) + m.color * exact_sum * (m.kd * (m.physical() ? kInvPi : 1.0f));
       continue;
     }
     for (int i = 0; i < count; ++i) {

@@ -18,6 +18,7 @@
 #include "renderer/sampling.h"
 #include "renderer/scene.h"
 #include "shading/light_sampling.h"
+#include "shading/material_bsdf.h"
 #include "shading/medium_stack.h"
 #include "shading/wavelength_lanes.h"
 
@@ -141,13 +142,6 @@ using SpectralWhittedIntegrator = BasicWhittedIntegrator<SpectralLanes>;
 extern template class BasicWhittedIntegrator<RgbLanes>;
 extern template class BasicWhittedIntegrator<SpectralLanes>;
 
-// The material at a hit with its textures applied: `stored` itself when it has none, else
-// evaluated into `scratch`.
-inline const Material& material_at_hit(const Material& stored, const Hit& hit, std::optional<Material>& scratch) {
-  if (!stored.textured()) return stored;
-  scratch.emplace(stored.at(hit.tex_s, hit.tex_t));
-  return *scratch;
-}
 
 // The shading normal on the side unit direction `d` arrives from. `entering`: the ray arrives
 // on the front, the side the geometric normal points to. An interpolated normal may face away
@@ -160,8 +154,5 @@ inline Vec3 facing_normal(const Hit& hit, const Vec3& d, bool& entering) {
   return entering ? hit.geometric_normal : -hit.geometric_normal;
 }
 
-// A ray passes at most this many open surfaces (alpha-masked leaves, say); beyond, the next
-// surface counts as solid, which bounds the recursion.
-inline constexpr int kMaxHolePasses = 256;
 
 }  // namespace durer

@@ -1,0 +1,269 @@
+#include "shading/path_integrator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "renderer/sampling.h"
+#include "shading/material_bsdf.h"
+#include "shading/medium_stack.h"
+
+namespace durer {
+
+namespace {
+
+// The power heuristic with beta = 2 (Veach and Guibas 1995), for one sample of each technique.
+float power_heuristic(float pdf_a, float pdf_b) {
+  const float a = pdf_a * pdf_a, b = pdf_b * pdf_b;
+  if (!(a > 0)) return 0.0f;
+  if (std::isinf(a)) return 1.0f;
+  return a / (a + b);
+}
+
+// A ray parameter t along `ray` at which it meets the plane through `p0` with unit normal n.
+bool plane_hit(const Ray& ray, const Vec3& p0, const Vec3& n, float t_max, float& t) {
+  const float denom = dot(ray.direction, n);
+  if (!(std::fabs(denom) > 0)) return false;
+  t = dot(p0 - ray.origin, n) / denom;
+  return t > ray.t_min && t < t_max;
+}
+
+}  // namespace
+
+PathIntegrator::PathIntegrator(const Scene& scene, const Intersector& intersector, const PathOptions& options)
+    : scene_(scene), intersector_(intersector), options_(options), lights_(make_lights(scene)) {
+  for (const Material& m : scene.materials) has_holes_ |= m.has_holes();
+  light_of_material_.assign(scene.materials.size(), -1);
+  const int first_area = int(scene.point_lights.size());
+  for (size_t i = 0; i < scene.area_lights.size(); ++i) {
+    const AreaLight& a = scene.area_lights[i];
+    if (a.shape == AreaLight::Shape::Triangles) {
+      if (a.material < light_of_material_.size()) light_of_material_[a.material] = first_area + int(i);
+    } else {
+      shape_lights_.push_back(first_area + int(i));
+    }
+  }
+}
+
+bool PathIntegrator::intersect_light_shapes(const Ray& ray, float t_max, LightHit& found) const {
+  bool any = false;
+  for (int index : shape_lights_) {
+    const AreaLight& a = scene_.area_lights[size_t(index) - scene_.point_lights.size()];
+    float t = 0;
+    Vec3 normal;
+    switch (a.shape) {
+      case AreaLight::Shape::Quad: {
+        const Vec3 n = normalize(cross(a.edge_u, a.edge_v));
+        if (!plane_hit(ray, a.center, n, t_max, t)) continue;
+        // The point's coordinates along the two edges of the parallelogram.
+        const Vec3 d = ray.origin + ray.direction * t - a.center;
+        const Vec3 cu = cross(a.edge_v, n), cv = cross(n, a.edge_u);
+        const float u = dot(d, cu) / dot(a.edge_u, cu), v = dot(d, cv) / dot(a.edge_v, cv);
+        if (!(u >= 0 && u <= 1 && v >= 0 && v <= 1)) continue;
+        normal = n;
+        break;
+      }
+      case AreaLight::Shape::Disk: {
+        if (!plane_hit(ray, a.center, a.normal, t_max, t)) continue;
+        if (!(length_squared(ray.origin + ray.direction * t - a.center) <= a.radius * a.radius)) continue;
+        normal = a.normal;
+        break;
+      }
+      case AreaLight::Shape::Sphere: {
+        // |o + t d − c|² = r², solved in the numerically stable form (pbrt-v4 §6.8.1).
+        const Vec3 oc = ray.origin - a.center;
+        const float A = length_squared(ray.direction), B = dot(oc, ray.direction);
+        const Vec3 perp = oc - ray.direction * (B / A);
+        const float disc = a.radius * a.radius - length_squared(perp);
+        if (disc < 0) continue;
+        const float q = -B - std::copysign(std::sqrt(A * disc), B);
+        float t0 = q / A, t1 = (length_squared(oc) - a.radius * a.radius) / q;
+        if (t0 > t1) std::swap(t0, t1);
+        t = t0 > ray.t_min ? t0 : t1;
+        if (!(t > ray.t_min && t < t_max)) continue;
+        normal = normalize(ray.origin + ray.direction * t - a.center);
+        break;
+      }
+      case AreaLight::Shape::Triangles: continue;
+    }
+    t_max = t;
+    found.light = index;
+    found.t = t;
+    found.point = ray.origin + ray.direction * t;
+    found.normal = normal;
+    any = true;
+  }
+  return any;
+}
+
+bool PathIntegrator::occluded(const Ray& ray, SampleContext& context) const {
+  if (!has_holes_) return intersector_.occluded(ray);
+  Ray shadow = ray;
+  const bool bounded = std::isfinite(shadow.t_max);
+  const Vec3 target = bounded ? shadow.origin + shadow.direction * shadow.t_max : Vec3(0.0f);
+  for (int pass = 0; pass <= kMaxHolePasses; ++pass) {
+    Hit blocker;
+    if (!intersector_.intersect(shadow, blocker)) return false;
+    if (!passes_through_hole(scene_.materials[blocker.material], blocker, context.rng)) return true;
+    shadow = bounded ? spawn_ray_to(blocker, target, shadow.time, options_.ray_offset)
+                     : spawn_ray(blocker, shadow.direction, shadow.time, options_.ray_offset);
+  }
+  return true;
+}
+
+Rgb PathIntegrator::radiance(const Ray& camera_ray, SampleContext& context) const {
+  return trace_path(camera_ray, nullptr, false, context);
+}
+
+Rgb PathIntegrator::radiance_from_first_hit(const Ray& camera_ray, const Hit* hit, SampleContext& context) const {
+  return trace_path(camera_ray, hit, true, context);
+}
+
+Rgb PathIntegrator::trace_path(const Ray& camera_ray, const Hit* first_hit, bool first_known,
+                               SampleContext& context) const {
+  Rgb L(0.0f), beta(1.0f);
+  Ray ray = camera_ray;
+  MediumStack media;
+  // What the previous vertex's BSDF sample was, for weighing an emitter the ray then hits.
+  bool specular_bounce = false;
+  float bsdf_pdf = 0;
+  Vec3 previous_point;
+  // The product of the squared index ratios crossed: radiance scaling inflates beta inside
+  // glass, which Russian roulette must not read as importance (pbrt-v4 §13.4.3's etaScale).
+  float eta_scale = 1.0f;
+  int holes = 0;
+  for (int depth = 0;;) {
+    Hit hit_storage;
+    const Hit* hit = nullptr;
+    if (depth == 0 && first_known && holes == 0) {
+      hit = first_hit;  // traced by the caller, in a packet with its neighbours
+    } else if (intersector_.intersect(ray, hit_storage)) {
+      hit = &hit_storage;
+    }
+    // (The caller counts camera rays.)
+    if (depth > 0 && holes == 0) ++context.counters.secondary;
+    // Beer–Lambert along the segment inside an absorbing dielectric.
+    if (!media.empty()) {
+      const Rgb& sigma = scene_.materials[media.innermost()].absorption;
+      if (sigma != Rgb(0.0f)) {
+        const float s = hit ? hit->t * length(ray.direction) : INFINITY;
+        beta = beta * Rgb(std::exp(-sigma.x * s), std::exp(-sigma.y * s), std::exp(-sigma.z * s));
+      }
+    }
+    // A quad, disk or sphere light in front of the surface (or of nothing).
+    LightHit light_hit;
+    if (!shape_lights_.empty() && intersect_light_shapes(ray, hit ? hit->t : INFINITY, light_hit)) {
+      const Light& light = *lights_[size_t(light_hit.light)];
+      const Vec3 w = -normalize(ray.direction);
+      const Rgb Le = light.emitted(light_hit.normal, w);
+      if (Le != Rgb(0.0f)) {
+        float weight = 1.0f;
+        if (depth > 0 && !specular_bounce) {
+          const float light_pdf =
+              light_choice_pdf(light_hit.light) * light.pdf_li(previous_point, light_hit.point, light_hit.normal);
+          weight = power_heuristic(bsdf_pdf, light_pdf);
+        }
+        L += beta * Le * weight;
+      }
+      break;  // lights are opaque and do not reflect
+    }
+    if (!hit) {
+      // The background is light arriving from far away, seen by camera and escaping rays.
+      L += beta * scene_.background;
+      break;
+    }
+    const Material& stored = scene_.materials[hit->material];
+    if (holes < kMaxHolePasses && passes_through_hole(stored, *hit, context.rng)) {
+      ray = spawn_ray(*hit, ray.direction, ray.time, options_.ray_offset);
+      ++holes;
+      continue;
+    }
+    holes = 0;
+    std::optional<Material> scratch;
+    const Material& m = material_at_hit(stored, *hit, scratch);
+    const Vec3 wo = -normalize(ray.direction);
+    const bool front = dot(wo, hit->geometric_normal) > 0;
+
+    // Emission of the surface itself (emissive triangles), weighed against light sampling.
+    if (m.emission != Rgb(0.0f) && (front || m.two_sided_emission)) {
+      float weight = 1.0f;
+      const int light = light_of_material_[hit->material];
+      if (depth > 0 && !specular_bounce && light >= 0) {
+        const float light_pdf = light_choice_pdf(light) *
+                                lights_[size_t(light)]->pdf_li(previous_point, hit->point, hit->geometric_normal);
+        weight = power_heuristic(bsdf_pdf, light_pdf);
+      }
+      L += beta * m.emission * weight;
+    }
+    if (depth >= options_.max_depth) break;
+
+    // The media on the two sides of a dielectric: the one the ray is in and the one beyond
+    // (air unless nested in other glass); a thin wall has the same on both sides.
+    float eta = 1.0f;
+    if (m.is_dielectric()) {
+      const MediumStack beyond = media.left(hit->material);
+      const float here = media.empty() ? 1.0f : scene_.materials[media.innermost()].ior;
+      const float outside_ior = front ? here : (beyond.empty() ? 1.0f : scene_.materials[beyond.innermost()].ior);
+      eta = m.thin_walled ? m.ior : m.ior / outside_ior;
+    }
+    BSDFStorage storage;
+    const BSDF& bsdf = make_bsdf(m, *hit, wo, eta, storage);
+    const uint8_t lobes = bsdf.lobes();
+
+    // Next-event estimation: one light, chosen uniformly, one point on it.
+    if ((lobes & (kLobeDiffuse | kLobeGlossy)) && !lights_.empty()) {
+      const int chosen = std::min(int(context.rng.next_float() * float(lights_.size())), int(lights_.size()) - 1);
+      const Light& light = *lights_[size_t(chosen)];
+      const float u1 = context.rng.next_float(), u2 = context.rng.next_float();
+      if (const std::optional<LightLiSample> ls = light.sample_li(hit->point, u1, u2)) {
+        const Rgb f = bsdf.eval(wo, ls->wi);
+        // A light below the geometric surface cannot light it, whatever the shading normal
+        // says (no light leaks through the surface: Veach 1996 §5.3).
+        const bool same_side = (dot(ls->wi, hit->geometric_normal) > 0) == front || (lobes & kLobeTransmission);
+        if (same_side && f != Rgb(0.0f) && ls->L != Rgb(0.0f) && ls->pdf > 0) {
+          const Ray shadow = std::isfinite(ls->distance) ? spawn_ray_to(*hit, ls->point, ray.time, options_.ray_offset)
+                                                         : spawn_ray(*hit, ls->wi, ray.time, options_.ray_offset);
+          ++context.counters.shadow;
+          if (!occluded(shadow, context)) {
+            const float choice = light_choice_pdf(chosen);
+            const float light_pdf = choice * ls->pdf;
+            const float weight = light.is_delta() ? 1.0f : power_heuristic(light_pdf, bsdf.pdf(wo, ls->wi));
+            L += beta * f * ls->L * (weight / light_pdf);
+          }
+        }
+      }
+    }
+
+    // The next direction, from the BSDF.
+    const float uc = context.rng.next_float(), u1 = context.rng.next_float(), u2 = context.rng.next_float();
+    const std::optional<BSDFSample> bs = bsdf.sample(wo, uc, u1, u2);
+    if (!bs || bs->weight == Rgb(0.0f)) break;
+    const bool transmits = (bs->lobe & kLobeTransmission) != 0;
+    // A reflected ray must leave on the viewer's side of the geometric surface and a
+    // transmitted one on the other, or it would cross the surface the shading normal bent.
+    if (((dot(bs->wi, hit->geometric_normal) > 0) == front) == transmits) break;
+    beta = beta * bs->weight;
+    specular_bounce = bs->is_specular();
+    bsdf_pdf = bs->pdf;
+    previous_point = hit->point;
+    if (transmits && m.is_dielectric() && !m.thin_walled) {
+      media = front ? media.entered(hit->material) : media.left(hit->material);
+      eta_scale *= front ? eta * eta : 1.0f / (eta * eta);
+    }
+    ray = spawn_ray(*hit, bs->wi, ray.time, options_.ray_offset);
+    ++depth;
+
+    // Russian roulette (pbrt-v4 §13.4.3): past rr_depth, a path continues with probability
+    // its throughput (at least 5%), and is divided by it, so the estimate stays unbiased.
+    const float importance = max_component(beta) * eta_scale;
+    if (!(importance > 0) || !std::isfinite(importance)) break;
+    if (depth > options_.rr_depth) {
+      const float q = std::max(0.05f, 1.0f - importance);
+      if (context.rng.next_float() < q) break;
+      beta = beta / (1.0f - q);
+    }
+  }
+  return L;
+}
+
+}  // namespace durer

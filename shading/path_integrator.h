@@ -1,0 +1,69 @@
+// Unidirectional path tracing: a Monte Carlo estimate of the rendering equation (Kajiya,
+// "The Rendering Equation", SIGGRAPH 1986), with next-event estimation at every non-delta
+// vertex and multiple importance sampling of light and BSDF samples by the power heuristic
+// (Veach and Guibas, "Optimally Combining Sampling Techniques", SIGGRAPH 1995), Russian
+// roulette after a few bounces, and Beer–Lambert absorption inside dielectrics. It follows
+// pbrt-v4's PathIntegrator (§13.4) and Mitsuba 3's `path`.
+//
+// Quad, disk and sphere lights are surfaces here, seen by camera and indirect rays (and
+// opaque: a path ends on them), so that MIS can weigh the two ways of reaching them; emissive
+// triangles are scene geometry as in every integrator. `max_depth` counts scattering events:
+// 0 shows only what emits, 1 is direct lighting, as pbrt-v4's maxdepth (Mitsuba 3's
+// max_depth is one more: it counts the camera ray).
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "renderer/integrator.h"
+#include "renderer/intersector.h"
+#include "renderer/ray_offset.h"
+#include "renderer/render_settings.h"
+#include "renderer/scene.h"
+#include "shading/lights.h"
+
+namespace durer {
+
+struct PathOptions {
+  int max_depth = 8;
+  int rr_depth = 5;  // bounces before Russian roulette may end a path (Mitsuba 3's rr_depth)
+  RayOffsetPolicy ray_offset;
+
+  static PathOptions from(const RenderSettings& settings) {
+    PathOptions o;
+    o.max_depth = settings.max_depth;
+    return o;
+  }
+};
+
+class PathIntegrator final : public Integrator {
+ public:
+  PathIntegrator(const Scene& scene, const Intersector& intersector, const PathOptions& options);
+  Rgb radiance(const Ray& camera_ray, SampleContext& context) const override;
+  Rgb radiance_from_first_hit(const Ray& camera_ray, const Hit* hit, SampleContext& context) const override;
+
+  // Where a ray meets a quad, disk or sphere light before t_max (ray parameter), if it does.
+  struct LightHit {
+    int light = -1;  // index into lights_
+    float t = 0;
+    Vec3 point, normal;
+  };
+  bool intersect_light_shapes(const Ray& ray, float t_max, LightHit& found) const;
+
+ private:
+  Rgb trace_path(const Ray& camera_ray, const Hit* first_hit, bool first_known, SampleContext& context) const;
+  // Whether the segment of a shadow ray is blocked (surfaces with holes let it through).
+  bool occluded(const Ray& shadow, SampleContext& context) const;
+  // The probability of choosing light `i` for next-event estimation.
+  float light_choice_pdf(int) const { return lights_.empty() ? 0.0f : 1.0f / float(lights_.size()); }
+
+  const Scene& scene_;
+  const Intersector& intersector_;
+  PathOptions options_;
+  std::vector<std::unique_ptr<Light>> lights_;  // make_lights' order: point lights, then area lights
+  std::vector<int> shape_lights_;      // indices of the quad, disk and sphere lights in lights_
+  std::vector<int> light_of_material_;  // emissive-triangle light of each material, or -1
+  bool has_holes_ = false;
+};
+
+}  // namespace durer
