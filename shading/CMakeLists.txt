@@ -1,7 +1,9 @@
 add_library(durer_shading STATIC
   area_light.cpp
   bsdf.cpp
+  bsdfs.cpp
   lights.cpp
+  microfacet.cpp
   integrators.cpp
   spectrum.cpp
   whitted_integrator.cpp

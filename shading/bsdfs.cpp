@@ -1,0 +1,480 @@
+#include "shading/bsdfs.h"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+
+#include "renderer/sampling.h"
+#include "shading/optics.h"
+
+namespace durer {
+
+namespace {
+
+const Vec3 kLocalNormal(0, 0, 1);
+
+float clamp01(float x) { return std::isfinite(x) ? std::min(1.0f, std::max(0.0f, x)) : 0.0f; }
+
+// Whether eval(..., which) includes a lobe of this kind on this side (see bsdfs.h).
+bool includes(uint8_t which, uint8_t kind, uint8_t side) {
+  if (!(which & kind)) return false;
+  const uint8_t sides = which & (kLobeReflection | kLobeTransmission);
+  return sides == 0 || (sides & side) != 0;
+}
+
+// (1 − cos)^5, the angular factor of Schlick's approximation.
+float schlick_weight(float cos_theta) {
+  const float m = clamp01(1.0f - cos_theta);
+  const float m2 = m * m;
+  return m2 * m2 * m;
+}
+
+// Fresnel reflectance at a dielectric interface of relative index eta (inside / outside) for
+// a direction whose cosine with the front normal (of the surface or of a microfacet) is
+// cos_front: from outside when positive, from inside when negative.
+float fresnel_across(float cos_front, float eta) {
+  return cos_front >= 0 ? fresnel_dielectric(cos_front, 1.0f, eta) : fresnel_dielectric(-cos_front, eta, 1.0f);
+}
+
+Vec3 mirror_local(const Vec3& w) { return {-w.x, -w.y, w.z}; }
+
+// A sample is returned only when everything in it is finite and its pdf positive.
+std::optional<BSDFSample> checked(const BSDFSample& s) {
+  if (!(s.pdf > 0) || !std::isfinite(s.pdf) || !is_finite(s.weight) || !is_finite(s.wi)) return std::nullopt;
+  return s;
+}
+
+Vec3 cosine_hemisphere(float u1, float u2) {
+  float x, y;
+  concentric_disk(u1, u2, x, y);
+  return {x, y, std::sqrt(std::max(0.0f, 1.0f - x * x - y * y))};
+}
+
+}  // namespace
+
+float fresnel_conductor(float cos_i, float eta, float k) {
+  cos_i = clamp01(cos_i);
+  const std::complex<float> n(eta, k);
+  if (std::norm(n) == 0) return 1.0f;
+  const float sin2_i = 1.0f - cos_i * cos_i;
+  // Snell's law with a complex index gives a complex cos theta_t; the Fresnel amplitudes keep
+  // their dielectric form (Born & Wolf §14.2).
+  const std::complex<float> cos_t = std::sqrt(1.0f - sin2_i / (n * n));
+  const std::complex<float> r_p = (n * cos_i - cos_t) / (n * cos_i + cos_t);
+  const std::complex<float> r_s = (cos_i - n * cos_t) / (cos_i + n * cos_t);
+  const float r = 0.5f * (std::norm(r_p) + std::norm(r_s));
+  return std::isfinite(r) ? clamp01(r) : 1.0f;
+}
+
+Rgb ConductorFresnel::operator()(float cos_theta) const {
+  if (schlick_) return a_ + (Rgb(1.0f) - a_) * schlick_weight(cos_theta);
+  return {fresnel_conductor(cos_theta, a_.x, b_.x), fresnel_conductor(cos_theta, a_.y, b_.y),
+          fresnel_conductor(cos_theta, a_.z, b_.z)};
+}
+
+// ---- Lambert ----
+
+Rgb LambertBSDF::eval(const Vec3& wo, const Vec3& wi, uint8_t which) const {
+  if (!includes(which, kLobeDiffuse, kLobeReflection)) return Rgb(0.0f);
+  const float cos_o = dot(wo, frame_.n), cos_i = dot(wi, frame_.n);
+  if (!(cos_o > 0) || !(cos_i > 0)) return Rgb(0.0f);
+  return rho_ * (cos_i / kPi);
+}
+
+float LambertBSDF::pdf(const Vec3& wo, const Vec3& wi) const {
+  const float cos_o = dot(wo, frame_.n), cos_i = dot(wi, frame_.n);
+  if (!(cos_o > 0) || !(cos_i > 0)) return 0.0f;
+  return cos_i / kPi;
+}
+
+std::optional<BSDFSample> LambertBSDF::sample(const Vec3& wo, float, float u1, float u2) const {
+  if (!(dot(wo, frame_.n) > 0)) return std::nullopt;
+  const Vec3 local = cosine_hemisphere(u1, u2);
+  if (!(local.z > 0)) return std::nullopt;
+  BSDFSample s;
+  s.wi = normalize(frame_.to_world(local));
+  s.pdf = local.z / kPi;
+  s.weight = rho_;  // (rho / pi) cos / (cos / pi)
+  s.lobe = kLobeReflection | kLobeDiffuse;
+  return checked(s);
+}
+
+// ---- Conductor ----
+
+uint8_t ConductorBSDF::lobes() const {
+  return kLobeReflection | (distribution_.effectively_smooth() ? kLobeSpecular : kLobeGlossy);
+}
+
+Rgb ConductorBSDF::eval(const Vec3& wo_world, const Vec3& wi_world, uint8_t which) const {
+  if (distribution_.effectively_smooth() || !includes(which, kLobeGlossy, kLobeReflection)) return Rgb(0.0f);
+  const Vec3 wo = frame_.to_local(wo_world), wi = frame_.to_local(wi_world);
+  if (!(wo.z > 0) || !(wi.z > 0)) return Rgb(0.0f);
+  const Vec3 h = wo + wi;
+  const float len = length(h);
+  if (!(len > 0)) return Rgb(0.0f);
+  const Vec3 wm = h / len;
+  // D G2 F / (4 cos_o cos_i), times cos_i.
+  const float value = distribution_.D(wm) * distribution_.G2(wo, wi) / (4.0f * wo.z);
+  const Rgb f = fresnel_(dot(wo, wm)) * value;
+  return is_finite(f) ? f : Rgb(0.0f);
+}
+
+float ConductorBSDF::pdf(const Vec3& wo_world, const Vec3& wi_world) const {
+  if (distribution_.effectively_smooth()) return 0.0f;
+  const Vec3 wo = frame_.to_local(wo_world), wi = frame_.to_local(wi_world);
+  if (!(wo.z > 0) || !(wi.z > 0)) return 0.0f;
+  const Vec3 h = wo + wi;
+  const float len = length(h);
+  if (!(len > 0)) return 0.0f;
+  const Vec3 wm = h / len;
+  const float c = dot(wo, wm);
+  if (!(c > 0)) return 0.0f;
+  // The Jacobian of reflection, dwm / dwi = 1 / (4 wo·wm) (Walter et al. 2007, eq. 14).
+  const float p = distribution_.D_visible(wo, wm) / (4.0f * c);
+  return std::isfinite(p) ? p : 0.0f;
+}
+
+std::optional<BSDFSample> ConductorBSDF::sample(const Vec3& wo_world, float, float u1, float u2) const {
+  const Vec3 wo = frame_.to_local(wo_world);
+  if (!(wo.z > 0)) return std::nullopt;
+  BSDFSample s;
+  if (distribution_.effectively_smooth()) {
+    s.wi = normalize(frame_.to_world(mirror_local(wo)));
+    s.pdf = 1.0f;
+    s.weight = fresnel_(wo.z);
+    s.lobe = kLobeReflection | kLobeSpecular;
+    return checked(s);
+  }
+  const Vec3 wm = distribution_.sample_visible(wo, u1, u2);
+  const float c = dot(wo, wm);
+  if (!(c > 0)) return std::nullopt;
+  const Vec3 wi = wm * (2.0f * c) - wo;
+  if (!(wi.z > 0)) return std::nullopt;
+  s.wi = normalize(frame_.to_world(wi));
+  s.pdf = distribution_.D_visible(wo, wm) / (4.0f * c);
+  // eval / pdf = F G2 / G1(wo) = F (1 + Lambda_o) / (1 + Lambda_o + Lambda_i), with D and the
+  // Jacobian cancelled (Heitz 2018, §4).
+  const float lo = distribution_.lambda(wo), li = distribution_.lambda(wi);
+  s.weight = fresnel_(c) * ((1.0f + lo) / (1.0f + lo + li));
+  s.lobe = kLobeReflection | kLobeGlossy;
+  return checked(s);
+}
+
+// ---- Dielectric ----
+
+DielectricBSDF::DielectricBSDF(const Frame& frame, float eta, float alpha, const Rgb& transmission_tint, bool thin,
+                               Transport transport)
+    : frame_(frame),
+      eta_(std::isfinite(eta) && eta > 0 ? eta : 1.0f),
+      distribution_(alpha, alpha),
+      tint_(transmission_tint),
+      thin_(thin),
+      transport_(transport) {}
+
+uint8_t DielectricBSDF::lobes() const {
+  if (is_delta()) {
+    if (!thin_ && eta_ == 1.0f) return kLobeTransmission | kLobeSpecular;  // index-matched: no interface
+    return kLobeReflection | kLobeTransmission | kLobeSpecular;
+  }
+  return kLobeReflection | kLobeTransmission | kLobeGlossy;
+}
+
+std::optional<BSDFSample> DielectricBSDF::sample_smooth(const Vec3& wo, float uc) const {
+  const float R = fresnel_across(wo.z, eta_), T = 1.0f - R;
+  BSDFSample s;
+  // Reflection with probability R, refraction with T: each weight is then 1 (times the tint
+  // and the radiance scaling for refraction).
+  if (uc < R) {
+    s.wi = normalize(frame_.to_world(mirror_local(wo)));
+    s.pdf = R;
+    s.weight = Rgb(1.0f);
+    s.lobe = kLobeReflection | kLobeSpecular;
+    return checked(s);
+  }
+  const bool outside = wo.z > 0;
+  const Vec3 n = outside ? kLocalNormal : -kLocalNormal;
+  Vec3 wi;
+  if (!refract(-wo, n, outside ? 1.0f / eta_ : eta_, wi)) return std::nullopt;  // R = 1 then: not reached
+  const float eta_p = outside ? eta_ : 1.0f / eta_;  // index on wi's side / on wo's side
+  s.wi = normalize(frame_.to_world(wi));
+  s.pdf = T;
+  s.weight = transport_ == Transport::Radiance ? tint_ / (eta_p * eta_p) : tint_;
+  s.lobe = kLobeTransmission | kLobeSpecular;
+  return checked(s);
+}
+
+std::optional<BSDFSample> DielectricBSDF::sample_thin(const Vec3& wo, float uc) const {
+  float R = fresnel_dielectric(std::fabs(wo.z), 1.0f, eta_), T = 1.0f - R;
+  // The light reflected back and forth inside the slab: a geometric series in R² (the two
+  // faces see the same angle and index, so have the same R).
+  if (R < 1.0f) {
+    R += T * T * R / (1.0f - R * R);
+    T = 1.0f - R;
+  }
+  BSDFSample s;
+  if (uc < R) {
+    s.wi = normalize(frame_.to_world(mirror_local(wo)));
+    s.pdf = R;
+    s.weight = Rgb(1.0f);
+    s.lobe = kLobeReflection | kLobeSpecular;
+  } else {
+    s.wi = -normalize(frame_.to_world(wo));
+    s.pdf = T;
+    s.weight = tint_;  // out into the medium it came from: no change of index to scale by
+    s.lobe = kLobeTransmission | kLobeSpecular;
+  }
+  return checked(s);
+}
+
+bool DielectricBSDF::half_vector(const Vec3& wo, const Vec3& wi, Vec3& wm, float& eta_p) const {
+  if (wo.z == 0 || wi.z == 0) return false;
+  const bool reflection = wo.z * wi.z > 0;
+  eta_p = reflection ? 1.0f : (wo.z > 0 ? eta_ : 1.0f / eta_);
+  // The generalized half vector, proportional to eta_i wi + eta_o wo (Walter et al. 2007,
+  // eq. 16), turned to the front side.
+  const Vec3 h = wi * eta_p + wo;
+  const float len = length(h);
+  if (!(len > 1e-6f)) return false;
+  wm = h / len;
+  if (wm.z < 0) wm = -wm;
+  // A microfacet seen from behind by either direction contributes nothing (Walter et al. 2007,
+  // eq. 21's chi+ factors).
+  if (dot(wm, wi) * wi.z <= 0 || dot(wm, wo) * wo.z <= 0) return false;
+  return wm.z > 0;
+}
+
+Rgb DielectricBSDF::eval_local(const Vec3& wo, const Vec3& wi, uint8_t which) const {
+  Vec3 wm;
+  float eta_p;
+  if (!half_vector(wo, wi, wm, eta_p)) return Rgb(0.0f);
+  const float F = fresnel_across(dot(wo, wm), eta_);
+  const float D = distribution_.D(wm), G = distribution_.G2(wo, wi);
+  float value;
+  if (eta_p == 1.0f && wo.z * wi.z > 0) {
+    if (!includes(which, kLobeGlossy, kLobeReflection)) return Rgb(0.0f);
+    value = D * G * F / (4.0f * std::fabs(wo.z));  // Walter et al. 2007, eq. 20, times |cos_i|
+    return std::isfinite(value) ? Rgb(value) : Rgb(0.0f);
+  }
+  if (!includes(which, kLobeGlossy, kLobeTransmission)) return Rgb(0.0f);
+  // Walter et al. 2007, eq. 21: |wi·wm| |wo·wm| eta_i² (1 − F) G D / (|cos_i| |cos_o|
+  // (eta_i wi·wm + eta_o wo·wm)²), here divided through by eta_o² and times |cos_i|.
+  const float a = dot(wi, wm), b = dot(wo, wm);
+  const float denom = (a + b / eta_p) * (a + b / eta_p);
+  value = D * G * (1.0f - F) * std::fabs(a * b) / (std::fabs(wo.z) * denom);
+  if (transport_ == Transport::Radiance) value /= eta_p * eta_p;
+  const Rgb f = tint_ * value;
+  return is_finite(f) ? f : Rgb(0.0f);
+}
+
+float DielectricBSDF::pdf_local(const Vec3& wo, const Vec3& wi) const {
+  Vec3 wm;
+  float eta_p;
+  if (!half_vector(wo, wi, wm, eta_p)) return 0.0f;
+  const float R = fresnel_across(dot(wo, wm), eta_);
+  const float dv = distribution_.D_visible(wo, wm);
+  float p;
+  if (wo.z * wi.z > 0) {
+    p = dv / (4.0f * std::fabs(dot(wo, wm))) * R;
+  } else {
+    // The Jacobian of refraction, dwm / dwi = eta_i² |wi·wm| / (eta_i wi·wm + eta_o wo·wm)²
+    // (Walter et al. 2007, eq. 17), in units of eta_o.
+    const float a = dot(wi, wm), b = dot(wo, wm);
+    const float denom = (a + b / eta_p) * (a + b / eta_p);
+    p = dv * std::fabs(a) / denom * (1.0f - R);
+  }
+  return std::isfinite(p) ? p : 0.0f;
+}
+
+Rgb DielectricBSDF::eval(const Vec3& wo, const Vec3& wi, uint8_t which) const {
+  if (is_delta()) return Rgb(0.0f);
+  return eval_local(frame_.to_local(wo), frame_.to_local(wi), which);
+}
+
+float DielectricBSDF::pdf(const Vec3& wo, const Vec3& wi) const {
+  if (is_delta()) return 0.0f;
+  return pdf_local(frame_.to_local(wo), frame_.to_local(wi));
+}
+
+std::optional<BSDFSample> DielectricBSDF::sample(const Vec3& wo_world, float uc, float u1, float u2) const {
+  const Vec3 wo = frame_.to_local(wo_world);
+  if (wo.z == 0 || !is_finite(wo)) return std::nullopt;
+  if (thin_) return sample_thin(wo, uc);
+  if (is_delta()) return sample_smooth(wo, uc);
+  // A microfacet visible from wo, then reflection or refraction through it chosen by its
+  // Fresnel reflectance (Walter et al. 2007, §5.3, with Heitz 2018's visible normals).
+  const Vec3 wm = distribution_.sample_visible(wo, u1, u2);
+  const float c = dot(wo, wm);
+  if (c == 0) return std::nullopt;
+  const float R = fresnel_across(c, eta_);
+  Vec3 wi;
+  BSDFSample s;
+  if (uc < R) {
+    wi = wm * (2.0f * c) - wo;
+    if (!(wi.z * wo.z > 0)) return std::nullopt;
+    s.lobe = kLobeReflection | kLobeGlossy;
+  } else {
+    const bool outside = c > 0;
+    if (!refract(-wo, outside ? wm : -wm, outside ? 1.0f / eta_ : eta_, wi)) return std::nullopt;
+    wi = normalize(wi);
+    if (!(wi.z * wo.z < 0)) return std::nullopt;
+    s.lobe = kLobeTransmission | kLobeGlossy;
+  }
+  s.pdf = pdf_local(wo, wi);
+  if (!(s.pdf > 0)) return std::nullopt;
+  s.weight = eval_local(wo, wi, kLobeAll) / s.pdf;
+  s.wi = normalize(frame_.to_world(wi));
+  return checked(s);
+}
+
+// ---- glTF 2.0 metallic-roughness ----
+
+GltfBSDF::GltfBSDF(const Frame& frame, const Rgb& base_color, float metallic, float roughness, float ior,
+                   float transmission)
+    : frame_(frame),
+      base_(clamp01(base_color.x), clamp01(base_color.y), clamp01(base_color.z)),
+      metallic_(clamp01(metallic)),
+      transmission_(clamp01(transmission)),
+      f0_(0.04f),
+      distribution_(clamp01(roughness) * clamp01(roughness)) {
+  // KHR_materials_ior: F0 = ((ior − 1) / (ior + 1))²; ior 1.5 gives glTF's 0.04.
+  if (std::isfinite(ior) && ior >= 1.0f) {
+    const float r = (ior - 1.0f) / (ior + 1.0f);
+    f0_ = r * r;
+  }
+}
+
+uint8_t GltfBSDF::lobes() const {
+  const uint8_t kind = smooth() ? kLobeSpecular : kLobeGlossy;
+  uint8_t l = kLobeReflection | kind;
+  if (metallic_ < 1 && transmission_ < 1 && luminance(base_) > 0) l |= kLobeDiffuse;
+  if (metallic_ < 1 && transmission_ > 0 && luminance(base_) > 0) l |= kLobeTransmission | kind;
+  return l;
+}
+
+GltfBSDF::LobeWeights GltfBSDF::lobe_weights(const Vec3& wo) const {
+  // Each lobe's albedo estimated with Schlick's F at the macro normal; a lobe that exists keeps
+  // at least 1% so that every direction eval() reaches has a positive pdf.
+  const float fw = schlick_weight(wo.z);
+  const float fd = f0_ + (1.0f - f0_) * fw;
+  const float fm = luminance(base_ + (Rgb(1.0f) - base_) * fw);
+  const float base = luminance(base_);
+  LobeWeights w;
+  w.specular = std::max(0.01f, (1.0f - metallic_) * fd + metallic_ * fm);
+  if (metallic_ < 1 && transmission_ < 1 && base > 0)
+    w.diffuse = std::max(0.01f, (1.0f - metallic_) * (1.0f - fd) * (1.0f - transmission_) * base);
+  if (metallic_ < 1 && transmission_ > 0 && base > 0)
+    w.transmission = std::max(0.01f, (1.0f - metallic_) * (1.0f - fd) * transmission_ * base);
+  const float total = w.diffuse + w.specular + w.transmission;
+  w.diffuse /= total;
+  w.specular /= total;
+  w.transmission /= total;
+  return w;
+}
+
+Rgb GltfBSDF::eval_local(const Vec3& wo, const Vec3& wi, uint8_t which) const {
+  if (!(wo.z > 0) || wi.z == 0 || !is_finite(wi)) return Rgb(0.0f);
+  if (wi.z > 0) {
+    const Vec3 h = normalize(wo + wi);
+    const float fw = schlick_weight(std::fabs(dot(wo, h)));
+    const float fd = f0_ + (1.0f - f0_) * fw;
+    Rgb f(0.0f);
+    if (includes(which, kLobeDiffuse, kLobeReflection))
+      f += base_ * ((1.0f - metallic_) * (1.0f - transmission_) * (1.0f - fd) / kPi);
+    if (!smooth() && includes(which, kLobeGlossy, kLobeReflection)) {
+      // specular_brdf = V D with V = G2 / (4 |N·L| |N·V|).
+      const float spec = distribution_.D(h) * distribution_.G2(wo, wi) / (4.0f * wo.z * wi.z);
+      const Rgb fm = base_ + (Rgb(1.0f) - base_) * fw;
+      f += (Rgb((1.0f - metallic_) * fd) + fm * metallic_) * spec;
+    }
+    f = f * wi.z;
+    return is_finite(f) ? f : Rgb(0.0f);
+  }
+  if (smooth() || transmission_ <= 0 || metallic_ >= 1 || !includes(which, kLobeGlossy, kLobeTransmission))
+    return Rgb(0.0f);
+  // KHR_materials_transmission, thin-walled: the specular BRDF of L mirrored to V's side.
+  const Vec3 l(wi.x, wi.y, -wi.z);
+  const Vec3 h = normalize(wo + l);
+  const float fd = f0_ + (1.0f - f0_) * schlick_weight(std::fabs(dot(wo, h)));
+  const float btdf = distribution_.D(h) * distribution_.G2(wo, l) / (4.0f * wo.z * l.z);
+  const Rgb f = base_ * ((1.0f - metallic_) * (1.0f - fd) * transmission_ * btdf * l.z);
+  return is_finite(f) ? f : Rgb(0.0f);
+}
+
+float GltfBSDF::pdf_local(const Vec3& wo, const Vec3& wi) const {
+  if (!(wo.z > 0) || wi.z == 0 || !is_finite(wi)) return 0.0f;
+  const LobeWeights w = lobe_weights(wo);
+  float p = 0;
+  if (wi.z > 0) {
+    p = w.diffuse * wi.z / kPi;
+    if (!smooth()) {
+      const Vec3 h = normalize(wo + wi);
+      const float c = dot(wo, h);
+      if (c > 0) p += w.specular * distribution_.D_visible(wo, h) / (4.0f * c);
+    }
+  } else if (!smooth() && w.transmission > 0) {
+    const Vec3 l(wi.x, wi.y, -wi.z);
+    const Vec3 h = normalize(wo + l);
+    const float c = dot(wo, h);
+    if (c > 0) p = w.transmission * distribution_.D_visible(wo, h) / (4.0f * c);
+  }
+  return std::isfinite(p) ? p : 0.0f;
+}
+
+Rgb GltfBSDF::eval(const Vec3& wo, const Vec3& wi, uint8_t which) const {
+  return eval_local(frame_.to_local(wo), frame_.to_local(wi), which);
+}
+
+float GltfBSDF::pdf(const Vec3& wo, const Vec3& wi) const {
+  return pdf_local(frame_.to_local(wo), frame_.to_local(wi));
+}
+
+std::optional<BSDFSample> GltfBSDF::sample(const Vec3& wo_world, float uc, float u1, float u2) const {
+  const Vec3 wo = frame_.to_local(wo_world);
+  if (!(wo.z > 0)) return std::nullopt;
+  const LobeWeights w = lobe_weights(wo);
+  BSDFSample s;
+  Vec3 wi;
+  const bool diffuse = uc < w.diffuse;
+  const bool specular = !diffuse && (uc < w.diffuse + w.specular || w.transmission <= 0);
+  if (diffuse) {
+    wi = cosine_hemisphere(u1, u2);
+    s.lobe = kLobeReflection | kLobeDiffuse;
+  } else if (smooth()) {
+    // The delta lobes: a mirror (H = N, so V·H = cos theta_o) or straight through the sheet.
+    const float fw = schlick_weight(wo.z);
+    const float fd = f0_ + (1.0f - f0_) * fw;
+    if (specular) {
+      s.wi = normalize(frame_.to_world(mirror_local(wo)));
+      s.pdf = w.specular;
+      s.weight = (Rgb((1.0f - metallic_) * fd) + (base_ + (Rgb(1.0f) - base_) * fw) * metallic_) / s.pdf;
+      s.lobe = kLobeReflection | kLobeSpecular;
+    } else {
+      s.wi = -normalize(wo_world);
+      s.pdf = w.transmission;
+      s.weight = base_ * ((1.0f - metallic_) * (1.0f - fd) * transmission_ / s.pdf);
+      s.lobe = kLobeTransmission | kLobeSpecular;
+    }
+    return checked(s);
+  } else {
+    const Vec3 wm = distribution_.sample_visible(wo, u1, u2);
+    const float c = dot(wo, wm);
+    if (!(c > 0)) return std::nullopt;
+    wi = wm * (2.0f * c) - wo;
+    if (!(wi.z > 0)) return std::nullopt;
+    if (specular) {
+      s.lobe = kLobeReflection | kLobeGlossy;
+    } else {
+      wi.z = -wi.z;  // thin-walled: the reflected direction mirrored through the sheet
+      s.lobe = kLobeTransmission | kLobeGlossy;
+    }
+  }
+  if (wi.z == 0) return std::nullopt;
+  // One sample of the mixture: the whole eval over the whole pdf, whichever lobe drew wi.
+  s.pdf = pdf_local(wo, wi);
+  if (!(s.pdf > 0)) return std::nullopt;
+  s.weight = eval_local(wo, wi, kLobeAll) / s.pdf;
+  s.wi = normalize(frame_.to_world(wi));
+  return checked(s);
+}
+
+}  // namespace durer

@@ -1,0 +1,171 @@
+// Physically based BSDFs for the path tracer, behind the BSDF interface of shading/bsdf.h:
+// Lambertian diffuse, rough and smooth conductors, rough, smooth and thin dielectrics, and
+// glTF 2.0's metallic-roughness material.
+//
+// Conventions (those of bsdf.h): wo and wi are unit world-space directions pointing away from
+// the surface; eval() returns f(wo, wi) |cos theta_i| and pdf() the density per steradian of
+// the non-delta lobes; sample() returns weight = eval / pdf for a non-delta lobe, and for a
+// delta lobe (lobe has kLobeSpecular) its reflectance or transmittance divided by pdf, the
+// probability with which sample() chose it. Each BSDF is built from a Frame: n is the shading
+// normal, s and t the tangents an anisotropic roughness is measured along (alpha_x along s,
+// alpha_y along t). Roughness is the GGX alpha (glTF's roughness² for GltfBSDF, which takes
+// glTF's perceptual roughness). No output is ever NaN: degenerate inputs (a direction on the
+// surface, zero roughness, zero-length half vectors) give 0 or no sample.
+//
+// `eval(wo, wi, which)`: a lobe is included when `which` has its kind (kLobeDiffuse or
+// kLobeGlossy) and, if `which` names a side at all, its side (kLobeReflection or
+// kLobeTransmission).
+#pragma once
+
+#include "renderer/vector.h"
+#include "shading/bsdf.h"
+#include "shading/microfacet.h"
+
+namespace durer {
+
+// Fresnel reflectance of unpolarised light at the boundary from a dielectric of index 1 to a
+// conductor of complex index eta + i k (Born & Wolf §14.2; the mean of the s- and
+// p-polarised reflectances). cos_i is clamped to [0, 1]. At normal incidence it is
+// ((eta − 1)² + k²) / ((eta + 1)² + k²).
+float fresnel_conductor(float cos_i, float eta, float k);
+
+// A conductor's reflectance as a function of the cosine between the viewing direction and
+// the (micro)facet normal: either exact, from the complex index per RGB channel (relative to
+// the medium outside, usually air), or Schlick's approximation tinted by the reflectance at
+// normal incidence F0 (the "artist-friendly" form glTF uses for metals).
+class ConductorFresnel {
+ public:
+  static ConductorFresnel complex_index(const Rgb& eta, const Rgb& k) { return {false, eta, k}; }
+  static ConductorFresnel schlick(const Rgb& f0) { return {true, f0, Rgb(0.0f)}; }
+  Rgb operator()(float cos_theta) const;
+
+ private:
+  ConductorFresnel(bool schlick, const Rgb& a, const Rgb& b) : schlick_(schlick), a_(a), b_(b) {}
+  bool schlick_;
+  Rgb a_, b_;  // eta and k, or F0 and nothing
+};
+
+// How the refracted weight of a dielectric is scaled. Radiance (the default, for paths traced
+// from the camera) divides by eta'², eta' the index ratio (index on wi's side / index on wo's
+// side), since radiance is compressed into a narrower cone on entering a denser medium (Veach
+// 1997 §5.2; pbrt-v4's TransportMode::Radiance, Mitsuba 3 likewise). Importance leaves it out:
+// the BSDF Walter et al. 2007 write, used for paths traced from lights and by tests of energy.
+enum class Transport { Radiance, Importance };
+
+// Lambertian reflection, f = rho / pi, sampled by the cosine (Malley's method). frame.n lies on
+// wo's side (the integrator flips it); nothing for wo or wi on or below the surface.
+class LambertBSDF final : public BSDF {
+ public:
+  LambertBSDF(const Frame& frame, const Rgb& reflectance) : frame_(frame), rho_(reflectance) {}
+  uint8_t lobes() const override { return kLobeReflection | kLobeDiffuse; }
+  Rgb eval(const Vec3& wo, const Vec3& wi, uint8_t which = kLobeAll) const override;
+  std::optional<BSDFSample> sample(const Vec3& wo, float uc, float u1, float u2) const override;
+  float pdf(const Vec3& wo, const Vec3& wi) const override;
+
+ private:
+  Frame frame_;
+  Rgb rho_;
+};
+
+// A metal: Torrance–Sparrow microfacet reflection with GGX and height-correlated Smith
+// masking, f = D(wm) G2(wo, wi) F(wo·wm) / (4 |cos theta_o| |cos theta_i|) (Walter et al. 2007,
+// eq. 20; Heitz 2014), sampled by the visible normals (Heitz 2018). A mirror (one delta lobe of
+// reflectance F(cos theta_o)) when the roughness is effectively smooth (alpha < 1e-3).
+// frame.n lies on wo's side; nothing for wo or wi on or below the surface.
+class ConductorBSDF final : public BSDF {
+ public:
+  ConductorBSDF(const Frame& frame, float alpha_x, float alpha_y, const ConductorFresnel& fresnel)
+      : frame_(frame), distribution_(alpha_x, alpha_y), fresnel_(fresnel) {}
+  uint8_t lobes() const override;
+  Rgb eval(const Vec3& wo, const Vec3& wi, uint8_t which = kLobeAll) const override;
+  std::optional<BSDFSample> sample(const Vec3& wo, float uc, float u1, float u2) const override;
+  float pdf(const Vec3& wo, const Vec3& wi) const override;
+
+ private:
+  Frame frame_;
+  TrowbridgeReitz distribution_;
+  ConductorFresnel fresnel_;
+};
+
+// An interface between two dielectrics (glass, water). frame.n is the surface's FRONT
+// (outward) normal, not flipped towards wo: wo may lie on either side. `eta` is the index
+// inside (behind frame.n) over the index outside, e.g. 1.5 for glass in air, 1/1.33 for air
+// bubbles in water. `alpha` is the GGX roughness (isotropic).
+// - Smooth (alpha < 1e-3, or eta = 1): delta reflection and refraction, chosen by the exact
+//   Fresnel reflectance; total internal reflection past the critical angle.
+// - Rough: Walter et al. 2007 (eqs. 20–21, with the generalized half vector of eq. 16), GGX
+//   with height-correlated Smith masking; sampled by the visible normals of wo, reflection or
+//   refraction through the sampled microfacet chosen by its Fresnel reflectance.
+// - Thin (thin-walled, always smooth, alpha ignored): a slab of this index with parallel
+//   faces; light passes through undeviated and the reflectance is the sum over internal
+//   reflections, R' = R + T² R / (1 − R²), T' = 1 − R' (pbrt-v4's ThinDielectricBxDF).
+// Transmitted light is multiplied by transmission_tint (each time it crosses the surface).
+class DielectricBSDF final : public BSDF {
+ public:
+  DielectricBSDF(const Frame& frame, float eta, float alpha, const Rgb& transmission_tint = Rgb(1.0f),
+                 bool thin = false, Transport transport = Transport::Radiance);
+  uint8_t lobes() const override;
+  Rgb eval(const Vec3& wo, const Vec3& wi, uint8_t which = kLobeAll) const override;
+  std::optional<BSDFSample> sample(const Vec3& wo, float uc, float u1, float u2) const override;
+  float pdf(const Vec3& wo, const Vec3& wi) const override;
+
+ private:
+  bool is_delta() const { return thin_ || eta_ == 1.0f || distribution_.effectively_smooth(); }
+  std::optional<BSDFSample> sample_smooth(const Vec3& wo, float uc) const;
+  std::optional<BSDFSample> sample_thin(const Vec3& wo, float uc) const;
+  // The generalized half vector of a rough pair (upper hemisphere), and eta' (index on wi's
+  // side over index on wo's side, 1 for reflection); false when the pair has no valid
+  // microfacet (on the horizon, or a back-facing microfacet).
+  bool half_vector(const Vec3& wo, const Vec3& wi, Vec3& wm, float& eta_p) const;
+  // eval and pdf of the rough lobes for local-frame directions.
+  Rgb eval_local(const Vec3& wo, const Vec3& wi, uint8_t which) const;
+  float pdf_local(const Vec3& wo, const Vec3& wi) const;
+
+  Frame frame_;
+  float eta_;
+  TrowbridgeReitz distribution_;
+  Rgb tint_;
+  bool thin_;
+  Transport transport_;
+};
+
+// glTF 2.0's metallic-roughness material as the specification's Appendix B defines it:
+//   material       = mix(dielectric_brdf, metal_brdf, metallic)
+//   metal_brdf     = specular_brdf(alpha) * (base_color + (1 − base_color) (1 − |V·H|)^5)
+//   dielectric_brdf = fresnel_mix(ior, base = mix(diffuse_brdf, specular_btdf, transmission),
+//                                 layer = specular_brdf(alpha))
+// with alpha = roughness², specular_brdf = D V (GGX D, V = G2 / (4 |N·L| |N·V|), Smith
+// height-correlated), diffuse_brdf = base_color / pi, fresnel_mix(base, layer) = (1 − F) base +
+// F layer with Schlick's F = F0 + (1 − F0)(1 − |V·H|)^5 and F0 = ((ior − 1) / (ior + 1))²
+// (KHR_materials_ior). specular_btdf is KHR_materials_transmission's thin-walled transmission:
+// the specular BRDF with L mirrored through the surface plane (L' = L − 2 (N·L) N), tinted by
+// base_color, with F evaluated at that mirrored pair's half vector. frame.n lies on wo's side.
+// With roughness below sqrt(1e-3) (alpha < 1e-3) the specular reflection and transmission
+// are delta lobes (a mirror, and straight-through transmission).
+// Sampling picks diffuse, specular reflection or transmission in proportion to estimates of
+// their albedos (Schlick's F at N·V), then draws the lobe's direction (cosine; visible normals).
+class GltfBSDF final : public BSDF {
+ public:
+  GltfBSDF(const Frame& frame, const Rgb& base_color, float metallic, float roughness, float ior = 1.5f,
+           float transmission = 0.0f);
+  uint8_t lobes() const override;
+  Rgb eval(const Vec3& wo, const Vec3& wi, uint8_t which = kLobeAll) const override;
+  std::optional<BSDFSample> sample(const Vec3& wo, float uc, float u1, float u2) const override;
+  float pdf(const Vec3& wo, const Vec3& wi) const override;
+
+ private:
+  struct LobeWeights {
+    float diffuse = 0, specular = 0, transmission = 0;  // probabilities, summing to 1 (or all 0)
+  };
+  LobeWeights lobe_weights(const Vec3& wo_local) const;
+  Rgb eval_local(const Vec3& wo, const Vec3& wi, uint8_t which) const;
+  float pdf_local(const Vec3& wo, const Vec3& wi) const;
+  bool smooth() const { return distribution_.effectively_smooth(); }
+
+  Frame frame_;
+  Rgb base_;
+  float metallic_, transmission_, f0_;
+  TrowbridgeReitz distribution_;
+};
+
+}  // namespace durer
