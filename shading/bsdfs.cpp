@@ -151,10 +151,11 @@ std::optional<BSDFSample> ConductorBSDF::sample(const Vec3& wo_world, float, flo
   const Vec3 wi = wm * (2.0f * c) - wo;
   if (!(wi.z > 0)) return std::nullopt;
   s.wi = normalize(frame_.to_world(wi));
-  s.pdf = distribution_.D_visible(wo, wm) / (4.0f * c);
+  // The pdf as pdf() computes it for the world direction returned, so that MIS sees one value.
+  s.pdf = pdf(wo_world, s.wi);
   // eval / pdf = F G2 / G1(wo) = F (1 + Lambda_o) / (1 + Lambda_o + Lambda_i), with D and the
   // Jacobian cancelled (Heitz 2018, §4).
-  const float lo = distribution_.lambda(wo), li = distribution_.lambda(wi);
+  const float lo = distribution_.lambda(wo), li = distribution_.lambda(frame_.to_local(s.wi));
   s.weight = fresnel_(c) * ((1.0f + lo) / (1.0f + lo + li));
   s.lobe = kLobeReflection | kLobeGlossy;
   return checked(s);
@@ -319,10 +320,12 @@ std::optional<BSDFSample> DielectricBSDF::sample(const Vec3& wo_world, float uc,
     if (!(wi.z * wo.z < 0)) return std::nullopt;
     s.lobe = kLobeTransmission | kLobeGlossy;
   }
+  // pdf and weight as pdf() and eval() compute them for the world direction returned.
+  s.wi = normalize(frame_.to_world(wi));
+  wi = frame_.to_local(s.wi);
   s.pdf = pdf_local(wo, wi);
   if (!(s.pdf > 0)) return std::nullopt;
   s.weight = eval_local(wo, wi, kLobeAll) / s.pdf;
-  s.wi = normalize(frame_.to_world(wi));
   return checked(s);
 }
 
@@ -470,10 +473,12 @@ std::optional<BSDFSample> GltfBSDF::sample(const Vec3& wo_world, float uc, float
   }
   if (wi.z == 0) return std::nullopt;
   // One sample of the mixture: the whole eval over the whole pdf, whichever lobe drew wi.
+  // pdf and weight as pdf() and eval() compute them for the world direction returned.
+  s.wi = normalize(frame_.to_world(wi));
+  wi = frame_.to_local(s.wi);
   s.pdf = pdf_local(wo, wi);
   if (!(s.pdf > 0)) return std::nullopt;
   s.weight = eval_local(wo, wi, kLobeAll) / s.pdf;
-  s.wi = normalize(frame_.to_world(wi));
   return checked(s);
 }
 
