@@ -44,6 +44,17 @@ std::optional<BSDFSample> checked(const BSDFSample& s) {
   return s;
 }
 
+// A delta lobe drawn with the given probability; weight is its reflectance or transmittance
+// over that probability.
+std::optional<BSDFSample> delta_sample(const Vec3& wi, float probability, const Rgb& weight, uint8_t lobe) {
+  BSDFSample s;
+  s.wi = normalize(wi);
+  s.pdf = probability;
+  s.weight = weight;
+  s.lobe = lobe | kLobeSpecular;
+  return checked(s);
+}
+
 Vec3 cosine_hemisphere(float u1, float u2) {
   float x, y;
   concentric_disk(u1, u2, x, y);
@@ -137,14 +148,9 @@ float ConductorBSDF::pdf(const Vec3& wo_world, const Vec3& wi_world) const {
 std::optional<BSDFSample> ConductorBSDF::sample(const Vec3& wo_world, float, float u1, float u2) const {
   const Vec3 wo = frame_.to_local(wo_world);
   if (!(wo.z > 0)) return std::nullopt;
+  if (distribution_.effectively_smooth())
+    return delta_sample(frame_.to_world(mirror_local(wo)), 1.0f, fresnel_(wo.z), kLobeReflection);
   BSDFSample s;
-  if (distribution_.effectively_smooth()) {
-    s.wi = normalize(frame_.to_world(mirror_local(wo)));
-    s.pdf = 1.0f;
-    s.weight = fresnel_(wo.z);
-    s.lobe = kLobeReflection | kLobeSpecular;
-    return checked(s);
-  }
   const Vec3 wm = distribution_.sample_visible(wo, u1, u2);
   const float c = dot(wo, wm);
   if (!(c > 0)) return std::nullopt;
@@ -182,26 +188,16 @@ uint8_t DielectricBSDF::lobes() const {
 
 std::optional<BSDFSample> DielectricBSDF::sample_smooth(const Vec3& wo, float uc) const {
   const float R = fresnel_across(wo.z, eta_), T = 1.0f - R;
-  BSDFSample s;
   // Reflection with probability R, refraction with T: each weight is then 1 (times the tint
   // and the radiance scaling for refraction).
-  if (uc < R) {
-    s.wi = normalize(frame_.to_world(mirror_local(wo)));
-    s.pdf = R;
-    s.weight = Rgb(1.0f);
-    s.lobe = kLobeReflection | kLobeSpecular;
-    return checked(s);
-  }
+  if (uc < R) return delta_sample(frame_.to_world(mirror_local(wo)), R, Rgb(1.0f), kLobeReflection);
   const bool outside = wo.z > 0;
   const Vec3 n = outside ? kLocalNormal : -kLocalNormal;
   Vec3 wi;
   if (!refract(-wo, n, outside ? 1.0f / eta_ : eta_, wi)) return std::nullopt;  // R = 1 then: not reached
   const float eta_p = outside ? eta_ : 1.0f / eta_;  // index on wi's side / on wo's side
-  s.wi = normalize(frame_.to_world(wi));
-  s.pdf = T;
-  s.weight = transport_ == Transport::Radiance ? tint_ / (eta_p * eta_p) : tint_;
-  s.lobe = kLobeTransmission | kLobeSpecular;
-  return checked(s);
+  return delta_sample(frame_.to_world(wi), T, transport_ == Transport::Radiance ? tint_ / (eta_p * eta_p) : tint_,
+                      kLobeTransmission);
 }
 
 std::optional<BSDFSample> DielectricBSDF::sample_thin(const Vec3& wo, float uc) const {
@@ -212,19 +208,9 @@ std::optional<BSDFSample> DielectricBSDF::sample_thin(const Vec3& wo, float uc) 
     R += T * T * R / (1.0f - R * R);
     T = 1.0f - R;
   }
-  BSDFSample s;
-  if (uc < R) {
-    s.wi = normalize(frame_.to_world(mirror_local(wo)));
-    s.pdf = R;
-    s.weight = Rgb(1.0f);
-    s.lobe = kLobeReflection | kLobeSpecular;
-  } else {
-    s.wi = -normalize(frame_.to_world(wo));
-    s.pdf = T;
-    s.weight = tint_;  // out into the medium it came from: no change of index to scale by
-    s.lobe = kLobeTransmission | kLobeSpecular;
-  }
-  return checked(s);
+  if (uc < R) return delta_sample(frame_.to_world(mirror_local(wo)), R, Rgb(1.0f), kLobeReflection);
+  // Out into the medium it came from: no change of index to scale by.
+  return delta_sample(-frame_.to_world(wo), T, tint_, kLobeTransmission);
 }
 
 bool DielectricBSDF::half_vector(const Vec3& wo, const Vec3& wi, Vec3& wm, float& eta_p) const {
@@ -447,17 +433,11 @@ std::optional<BSDFSample> GltfBSDF::sample(const Vec3& wo_world, float uc, float
     const float fw = schlick_weight(wo.z);
     const float fd = f0_ + (1.0f - f0_) * fw;
     if (specular) {
-      s.wi = normalize(frame_.to_world(mirror_local(wo)));
-      s.pdf = w.specular;
-      s.weight = (Rgb((1.0f - metallic_) * fd) + (base_ + (Rgb(1.0f) - base_) * fw) * metallic_) / s.pdf;
-      s.lobe = kLobeReflection | kLobeSpecular;
-    } else {
-      s.wi = -normalize(wo_world);
-      s.pdf = w.transmission;
-      s.weight = base_ * ((1.0f - metallic_) * (1.0f - fd) * transmission_ / s.pdf);
-      s.lobe = kLobeTransmission | kLobeSpecular;
+      const Rgb reflectance = Rgb((1.0f - metallic_) * fd) + (base_ + (Rgb(1.0f) - base_) * fw) * metallic_;
+      return delta_sample(frame_.to_world(mirror_local(wo)), w.specular, reflectance / w.specular, kLobeReflection);
     }
-    return checked(s);
+    const Rgb transmittance = base_ * ((1.0f - metallic_) * (1.0f - fd) * transmission_);
+    return delta_sample(-wo_world, w.transmission, transmittance / w.transmission, kLobeTransmission);
   } else {
     const Vec3 wm = distribution_.sample_visible(wo, u1, u2);
     const float c = dot(wo, wm);

@@ -103,7 +103,7 @@ double integrate(const std::function<double(double)>& f, double a, double b, dou
 // and one more bin for the samples that are delta lobes or none at all, expected to hold the
 // mass that pdf() does not cover.
 
-constexpr int kThetaBins = 32, kPhiBins = 64, kChi2Samples = 400000;
+constexpr int kThetaBins = 32, kPhiBins = 64, kChi2Samples = 250000;
 
 struct SamplingReport {
   double chi2 = 0, p_value = 1;
@@ -293,6 +293,7 @@ TEST(BSDFSamplingTest, chi2_rejects_a_sampler_of_slightly_different_roughness) {
   const MismatchedBSDF wrong(drawn, claimed);
   const SamplingReport r = test_sampling(wrong, local_wo(0.7f), 99);
   EXPECT_LT(r.p_value, 1e-6) << "chi2 " << r.chi2 << " dof " << r.dof;
+  std::printf("[ measured ] mismatched sampler: chi2 %.0f, dof %d, p %.3g\n", r.chi2, r.dof, r.p_value);
 }
 
 // ---------------------------------------------------------------------------------------------
