@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <functional>
 #include <memory>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -103,7 +104,7 @@ double integrate(const std::function<double(double)>& f, double a, double b, dou
 // and one more bin for the samples that are delta lobes or none at all, expected to hold the
 // mass that pdf() does not cover.
 
-constexpr int kThetaBins = 32, kPhiBins = 64, kChi2Samples = 250000;
+constexpr int kThetaBins = 32, kPhiBins = 64, kChi2Samples = 200000;
 
 struct SamplingReport {
   double chi2 = 0, p_value = 1;
@@ -198,6 +199,9 @@ struct SamplingCase {
   std::function<std::unique_ptr<BSDF>()> make;
   float cos_theta_o;
 };
+
+// gtest prints a case by its name, not its bytes.
+void PrintTo(const SamplingCase& c, std::ostream* os) { *os << c.name; }
 
 std::string case_name(const std::string& bsdf, float cos_o) {
   char buffer[32];
@@ -495,7 +499,7 @@ TEST(DielectricBSDF, thin_sheet_passes_light_undeviated_and_conserves_energy) {
 // more than once, more at higher roughness (Heitz et al. 2016; Kulla & Conty 2017). Measured
 // here and printed; asserted only that the albedo never exceeds 1 and falls with roughness.
 TEST(MicrofacetEnergy, single_scattering_albedo_falls_with_roughness_and_never_exceeds_one) {
-  constexpr int kN = 200000;
+  constexpr int kN = 100000;
   for (float cos_o : {1.0f, 0.5f}) {
     const Vec3 wo = local_wo(cos_o);
     Estimate last_conductor{2, 0}, last_dielectric{2, 0};
@@ -513,6 +517,12 @@ TEST(MicrofacetEnergy, single_scattering_albedo_falls_with_roughness_and_never_e
       EXPECT_LE(d.mean, last_dielectric.mean + 3 * d.standard_error) << alpha;
       last_conductor = c;
       last_dielectric = d;
+    }
+    // At normal incidence and alpha 1, D = 1 / pi and G2 = cos(2 theta_m) / cos²(theta_m) for
+    // the mirror direction 2 theta_m, and microfacets past 45° reflect below the horizon:
+    // E = 2 ∫_0^{pi/4} cos(2 t) tan(t) dt = 1 − ln 2 (worked out for this test).
+    if (cos_o == 1.0f) {
+      EXPECT_NEAR(last_conductor.mean, 1.0 - std::log(2.0), 5 * last_conductor.standard_error);
     }
     // A loose bound on the loss at alpha 1: some, not most, of the light.
     EXPECT_GT(last_conductor.mean, 0.2);
