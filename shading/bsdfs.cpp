@@ -17,9 +17,9 @@ float clamp01(float x) { return std::isfinite(x) ? std::min(1.0f, std::max(0.0f,
 
 // Whether eval(..., which) includes a lobe of this kind on this side (see bsdfs.h).
 bool includes(uint8_t which, uint8_t kind, uint8_t side) {
-  if (!(which & kind)) return false;
+  const uint8_t kinds = which & (kLobeDiffuse | kLobeGlossy | kLobeSpecular);
   const uint8_t sides = which & (kLobeReflection | kLobeTransmission);
-  return sides == 0 || (sides & side) != 0;
+  return (kinds == 0 || (kinds & kind) != 0) && (sides == 0 || (sides & side) != 0);
 }
 
 // (1 − cos)^5, the angular factor of Schlick's approximation.
@@ -237,7 +237,7 @@ Rgb DielectricBSDF::eval_local(const Vec3& wo, const Vec3& wi, uint8_t which) co
   const float F = fresnel_across(dot(wo, wm), eta_);
   const float D = distribution_.D(wm), G = distribution_.G2(wo, wi);
   float value;
-  if (eta_p == 1.0f && wo.z * wi.z > 0) {
+  if (wo.z * wi.z > 0) {
     if (!includes(which, kLobeGlossy, kLobeReflection)) return Rgb(0.0f);
     value = D * G * F / (4.0f * std::fabs(wo.z));  // Walter et al. 2007, eq. 20, times |cos_i|
     return std::isfinite(value) ? Rgb(value) : Rgb(0.0f);

@@ -12,9 +12,9 @@
 // glTF's perceptual roughness). No output is ever NaN: degenerate inputs (a direction on the
 // surface, zero roughness, zero-length half vectors) give 0 or no sample.
 //
-// `eval(wo, wi, which)`: a lobe is included when `which` has its kind (kLobeDiffuse or
-// kLobeGlossy) and, if `which` names a side at all, its side (kLobeReflection or
-// kLobeTransmission).
+// `eval(wo, wi, which)`: a lobe is included when `which` names its kind (kLobeDiffuse or
+// kLobeGlossy) or names no kind, and names its side (kLobeReflection or kLobeTransmission) or
+// names no side: kLobeDiffuse is all diffuse light, kLobeTransmission all transmitted light.
 #pragma once
 
 #include "renderer/vector.h"

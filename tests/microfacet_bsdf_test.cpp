@@ -679,6 +679,25 @@ TEST(GltfBSDF, transmission_is_the_mirrored_specular_lobe_tinted_by_base_color) 
   }
 }
 
+TEST(BSDFLobes, eval_of_a_side_or_a_kind_is_that_part_of_the_whole) {
+  const DielectricBSDF glass(kFrame, 1.5f, 0.3f);
+  const GltfBSDF gltf(kFrame, Rgb(0.6f, 0.5f, 0.4f), 0.2f, 0.5f, 1.5f, 0.4f);
+  for (const auto& [wo_l, wi_l] : direction_pairs(true)) {
+    const Vec3 wo = kFrame.to_world(wo_l.z > 0 ? wo_l : -wo_l), wi = kFrame.to_world(wi_l);
+    for (const BSDF* b : std::initializer_list<const BSDF*>{&glass, &gltf}) {
+      const Rgb all = b->eval(wo, wi), r = b->eval(wo, wi, kLobeReflection), t = b->eval(wo, wi, kLobeTransmission);
+      expect_near_rgb(r + t, all, 1e-6f, "reflection + transmission");
+      EXPECT_TRUE(wi_l.z > 0 ? t == Rgb(0.0f) : r == Rgb(0.0f));
+    }
+    const Rgb d = gltf.eval(wo, wi, kLobeDiffuse), g = gltf.eval(wo, wi, kLobeGlossy);
+    expect_near_rgb(d + g, gltf.eval(wo, wi), 1e-6f, "diffuse + glossy");
+  }
+  EXPECT_EQ(glass.lobes(), kLobeReflection | kLobeTransmission | kLobeGlossy);
+  EXPECT_EQ(gltf.lobes(), kLobeReflection | kLobeTransmission | kLobeDiffuse | kLobeGlossy);
+  EXPECT_EQ(GltfBSDF(kFrame, Rgb(0.5f), 1.0f, 0.5f).lobes(), kLobeReflection | kLobeGlossy);
+  EXPECT_EQ(LambertBSDF(kFrame, Rgb(0.5f)).lobes(), kLobeReflection | kLobeDiffuse);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Degenerate inputs
 
