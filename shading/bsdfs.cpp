@@ -104,8 +104,8 @@ std::optional<BSDFSample> LambertBSDF::sample(const Vec3& wo, float, float u1, f
   if (!(local.z > 0)) return std::nullopt;
   BSDFSample s;
   s.wi = normalize(frame_.to_world(local));
-  s.pdf = local.z / kPi;
-  s.weight = rho_;  // (rho / pi) cos / (cos / pi)
+  s.pdf = pdf(wo, s.wi);  // as pdf() computes it for the world direction returned
+  s.weight = rho_;        // (rho / pi) cos / (cos / pi)
   s.lobe = kLobeReflection | kLobeDiffuse;
   return checked(s);
 }
