@@ -55,6 +55,21 @@ std::optional<BSDFSample> delta_sample(const Vec3& wi, float probability, const 
   return checked(s);
 }
 
+// A sample of a non-delta lobe in direction wi (local): its pdf and weight as pdf() and eval()
+// compute them for the world direction returned, so that MIS sees one value.
+template <class Pdf, class Eval>
+std::optional<BSDFSample> non_delta_sample(const Frame& frame, const Vec3& wi_local, uint8_t lobe, const Pdf& pdf,
+                                           const Eval& eval) {
+  BSDFSample s;
+  s.wi = normalize(frame.to_world(wi_local));
+  const Vec3 wi = frame.to_local(s.wi);
+  s.pdf = pdf(wi);
+  if (!(s.pdf > 0)) return std::nullopt;
+  s.weight = eval(wi) / s.pdf;
+  s.lobe = lobe;
+  return checked(s);
+}
+
 Vec3 cosine_hemisphere(float u1, float u2) {
   float x, y;
   concentric_disk(u1, u2, x, y);
@@ -294,25 +309,21 @@ std::optional<BSDFSample> DielectricBSDF::sample(const Vec3& wo_world, float uc,
   if (c == 0) return std::nullopt;
   const float R = fresnel_across(c, eta_);
   Vec3 wi;
-  BSDFSample s;
+  uint8_t lobe;
   if (uc < R) {
     wi = wm * (2.0f * c) - wo;
     if (!(wi.z * wo.z > 0)) return std::nullopt;
-    s.lobe = kLobeReflection | kLobeGlossy;
+    lobe = kLobeReflection | kLobeGlossy;
   } else {
     const bool outside = c > 0;
     if (!refract(-wo, outside ? wm : -wm, outside ? 1.0f / eta_ : eta_, wi)) return std::nullopt;
     wi = normalize(wi);
     if (!(wi.z * wo.z < 0)) return std::nullopt;
-    s.lobe = kLobeTransmission | kLobeGlossy;
+    lobe = kLobeTransmission | kLobeGlossy;
   }
-  // pdf and weight as pdf() and eval() compute them for the world direction returned.
-  s.wi = normalize(frame_.to_world(wi));
-  wi = frame_.to_local(s.wi);
-  s.pdf = pdf_local(wo, wi);
-  if (!(s.pdf > 0)) return std::nullopt;
-  s.weight = eval_local(wo, wi, kLobeAll) / s.pdf;
-  return checked(s);
+  return non_delta_sample(
+      frame_, wi, lobe, [&](const Vec3& w) { return pdf_local(wo, w); },
+      [&](const Vec3& w) { return eval_local(wo, w, kLobeAll); });
 }
 
 // ---- glTF 2.0 metallic-roughness ----
@@ -421,13 +432,13 @@ std::optional<BSDFSample> GltfBSDF::sample(const Vec3& wo_world, float uc, float
   const Vec3 wo = frame_.to_local(wo_world);
   if (!(wo.z > 0)) return std::nullopt;
   const LobeWeights w = lobe_weights(wo);
-  BSDFSample s;
   Vec3 wi;
+  uint8_t lobe;
   const bool diffuse = uc < w.diffuse;
   const bool specular = !diffuse && (uc < w.diffuse + w.specular || w.transmission <= 0);
   if (diffuse) {
     wi = cosine_hemisphere(u1, u2);
-    s.lobe = kLobeReflection | kLobeDiffuse;
+    lobe = kLobeReflection | kLobeDiffuse;
   } else if (smooth()) {
     // The delta lobes: a mirror (H = N, so V·H = cos theta_o) or straight through the sheet.
     const float fw = schlick_weight(wo.z);
@@ -445,21 +456,17 @@ std::optional<BSDFSample> GltfBSDF::sample(const Vec3& wo_world, float uc, float
     wi = wm * (2.0f * c) - wo;
     if (!(wi.z > 0)) return std::nullopt;
     if (specular) {
-      s.lobe = kLobeReflection | kLobeGlossy;
+      lobe = kLobeReflection | kLobeGlossy;
     } else {
       wi.z = -wi.z;  // thin-walled: the reflected direction mirrored through the sheet
-      s.lobe = kLobeTransmission | kLobeGlossy;
+      lobe = kLobeTransmission | kLobeGlossy;
     }
   }
   if (wi.z == 0) return std::nullopt;
   // One sample of the mixture: the whole eval over the whole pdf, whichever lobe drew wi.
-  // pdf and weight as pdf() and eval() compute them for the world direction returned.
-  s.wi = normalize(frame_.to_world(wi));
-  wi = frame_.to_local(s.wi);
-  s.pdf = pdf_local(wo, wi);
-  if (!(s.pdf > 0)) return std::nullopt;
-  s.weight = eval_local(wo, wi, kLobeAll) / s.pdf;
-  return checked(s);
+  return non_delta_sample(
+      frame_, wi, lobe, [&](const Vec3& v) { return pdf_local(wo, v); },
+      [&](const Vec3& v) { return eval_local(wo, v, kLobeAll); });
 }
 
 }  // namespace durer
