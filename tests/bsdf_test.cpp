@@ -11,6 +11,7 @@
 #include "renderer/sampling.h"
 #include "shading/bsdf.h"
 #include "shading/optics.h"
+#include "tests/chi2.h"
 
 namespace durer {
 namespace {
@@ -117,25 +118,8 @@ TEST(PhongBSDF, sampled_directions_follow_its_pdf_by_a_chi2_test_at_1_percent) {
   for (double e : expected) hemisphere += e;
   observed.push_back(double(kSamples - drawn));
   expected.push_back(std::max(0.0, double(kSamples) - hemisphere));
-  double chi2 = 0, pooled_o = 0, pooled_e = 0;
-  int cells = 0;
-  for (size_t i = 0; i < observed.size(); ++i) {
-    if (expected[i] < 5) {
-      pooled_o += observed[i];
-      pooled_e += expected[i];
-      continue;
-    }
-    chi2 += (observed[i] - expected[i]) * (observed[i] - expected[i]) / expected[i];
-    ++cells;
-  }
-  if (pooled_e > 0) {
-    chi2 += (pooled_o - pooled_e) * (pooled_o - pooled_e) / pooled_e;
-    ++cells;
-  }
-  const double df = cells - 1;
-  // The chi^2 quantile at 1 - 0.01 by Wilson and Hilferty's approximation (z = 2.3263).
-  const double k = 2.0 / (9.0 * df), critical = df * std::pow(1 - k + 2.3263 * std::sqrt(k), 3);
-  EXPECT_LT(chi2, critical) << "df " << df;
+  const testing::Chi2 chi2 = testing::pooled_chi2(observed, expected);
+  EXPECT_GT(chi2.p_value, 0.01) << "chi2 " << chi2.statistic << " df " << chi2.dof;
 }
 
 // E[weight] over sample() is the hemispherical reflectance: the delta lobes' reflectance plus

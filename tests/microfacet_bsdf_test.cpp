@@ -19,9 +19,12 @@
 #include "shading/bsdfs.h"
 #include "shading/microfacet.h"
 #include "shading/optics.h"
+#include "tests/chi2.h"
 
 namespace durer {
 namespace {
+
+using testing::chi2_p_value;
 
 // The BSDFs are built on a tilted frame, so that the tests also see the world <-> local
 // mapping; directions are given and binned in that frame's local coordinates.
@@ -38,40 +41,6 @@ Vec3 local_wo(float cos_theta) { return spherical(cos_theta, 0.3f); }
 
 // ---------------------------------------------------------------------------------------------
 // Statistics
-
-// The regularised upper incomplete gamma function Q(a, x) = Gamma(a, x) / Gamma(a): the series
-// of P(a, x) below x = a + 1, Legendre's continued fraction (evaluated by the modified Lentz
-// method) above (Abramowitz & Stegun 6.5.29 and 6.5.31).
-double gamma_q(double a, double x) {
-  if (x <= 0) return 1.0;
-  const double log_prefix = a * std::log(x) - x - std::lgamma(a);
-  if (x < a + 1) {
-    double term = 1.0 / a, sum = term;
-    for (int n = 1; n < 10000 && std::fabs(term) > 1e-15 * std::fabs(sum); ++n) {
-      term *= x / (a + n);
-      sum += term;
-    }
-    return std::max(0.0, 1.0 - sum * std::exp(log_prefix));
-  }
-  constexpr double kTiny = 1e-300;
-  double b = x + 1 - a, c = 1 / kTiny, d = 1 / b, h = d;
-  for (int i = 1; i < 10000; ++i) {
-    const double an = -i * (i - a);
-    b += 2;
-    d = an * d + b;
-    if (std::fabs(d) < kTiny) d = kTiny;
-    c = b + an / c;
-    if (std::fabs(c) < kTiny) c = kTiny;
-    d = 1 / d;
-    const double delta = d * c;
-    h *= delta;
-    if (std::fabs(delta - 1) < 1e-15) break;
-  }
-  return std::exp(log_prefix) * h;
-}
-
-// P(X > chi2) for X chi²-distributed with dof degrees of freedom.
-double chi2_p_value(double chi2, int dof) { return gamma_q(0.5 * dof, 0.5 * chi2); }
 
 TEST(Chi2Statistics, upper_tail_matches_tabulated_quantiles) {
   // Tabulated: P(chi²_10 > 23.209) = 0.01, P(chi²_1 > 6.635) = 0.01, P(chi²_100 > 135.807) = 0.01.
@@ -172,25 +141,10 @@ SamplingReport test_sampling(const BSDF& bsdf, const Vec3& wo_local, uint64_t se
     }
   observed.push_back(not_in_pdf);
   expected.push_back(std::max(0.0, (1.0 - covered) * kChi2Samples));
-  double pooled_o = 0, pooled_e = 0;
-  int bins = 0;
-  for (size_t i = 0; i < observed.size(); ++i) {
-    if (expected[i] < 5) {
-      pooled_o += observed[i];
-      pooled_e += expected[i];
-      continue;
-    }
-    r.chi2 += (observed[i] - expected[i]) * (observed[i] - expected[i]) / expected[i];
-    ++bins;
-  }
-  if (pooled_e > 0) {
-    r.chi2 += (pooled_o - pooled_e) * (pooled_o - pooled_e) / pooled_e;
-    ++bins;
-  } else if (pooled_o > 0) {
-    r.chi2 = INFINITY;  // samples where the pdf says there can be none
-  }
-  r.dof = std::max(1, bins - 1);
-  r.p_value = std::isfinite(r.chi2) ? chi2_p_value(r.chi2, r.dof) : 0.0;
+  const testing::Chi2 chi2 = testing::pooled_chi2(observed, expected);
+  r.chi2 = chi2.statistic;
+  r.dof = chi2.dof;
+  r.p_value = chi2.p_value;
   return r;
 }
 
@@ -260,7 +214,7 @@ uint64_t fnv1a(const std::string& s) {
   return h;
 }
 
-class BSDFSampling : public testing::TestWithParam<SamplingCase> {};
+class BSDFSampling : public ::testing::TestWithParam<SamplingCase> {};
 
 TEST_P(BSDFSampling, sampled_directions_follow_pdf_and_weights_are_eval_over_pdf) {
   const SamplingCase& c = GetParam();
@@ -271,8 +225,8 @@ TEST_P(BSDFSampling, sampled_directions_follow_pdf_and_weights_are_eval_over_pdf
   EXPECT_GT(r.p_value, per_test_significance()) << "chi2 " << r.chi2 << " dof " << r.dof;
 }
 
-INSTANTIATE_TEST_SUITE_P(AllBSDFs, BSDFSampling, testing::ValuesIn(sampling_cases()),
-                         [](const testing::TestParamInfo<SamplingCase>& info) { return info.param.name; });
+INSTANTIATE_TEST_SUITE_P(AllBSDFs, BSDFSampling, ::testing::ValuesIn(sampling_cases()),
+                         [](const ::testing::TestParamInfo<SamplingCase>& info) { return info.param.name; });
 
 // The chi² test has power: a sampler of alpha 0.5 measured against the pdf of alpha 0.56 fails.
 class MismatchedBSDF final : public BSDF {
