@@ -146,6 +146,8 @@ class DielectricBSDF final : public BSDF {
 // their albedos (Schlick's F at N·V), then draws the lobe's direction (cosine; visible normals).
 class GltfBSDF final : public BSDF {
  public:
+  // base_color in [0, 1] per channel (linear), metallic, roughness (perceptual: alpha =
+  // roughness²) and transmission clamped to [0, 1]; an ior below 1 or not finite reads as 1.5.
   GltfBSDF(const Frame& frame, const Rgb& base_color, float metallic, float roughness, float ior = 1.5f,
            float transmission = 0.0f);
   uint8_t lobes() const override;
