@@ -1,8 +1,10 @@
 add_library(durer_shading STATIC
   area_light.cpp
   bsdf.cpp
+  bsdfs.cpp
   lights.cpp
   material_bsdf.cpp
+  microfacet.cpp
   path_integrator.cpp
   integrators.cpp
   spectrum.cpp

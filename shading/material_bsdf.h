@@ -11,6 +11,7 @@
 #include "renderer/ray.h"
 #include "renderer/vector.h"
 #include "shading/bsdf.h"
+#include "shading/bsdfs.h"
 
 namespace durer {
 
@@ -31,7 +32,7 @@ class BSDFStorage {
   }
 
  private:
-  std::variant<std::monostate, PhongBSDF> bsdf_;
+  std::variant<std::monostate, PhongBSDF, LambertBSDF, ConductorBSDF, DielectricBSDF, GltfBSDF> bsdf_;
 };
 
 // The BSDF of material `m` (textures already applied) at `hit`, seen from the unit direction

@@ -19,6 +19,15 @@ WhittedDirectLighting::WhittedDirectLighting(const Scene& scene, const Intersect
   for (const AreaLight& light : scene.area_lights) light_samplers_.emplace_back(light);
 }
 
+const BSDF& WhittedDirectLighting::direct_light_bsdf(const Material& m, const Hit& hit, const Vec3& n,
+                                                     const Vec3& to_viewer, BSDFStorage& storage) {
+  // Phong materials are shaded about Whitted's facing normal n, as the recursion uses it; the
+  // physically based ones by their own BSDF (the same as the path integrator's), so that
+  // direct light is the same radiance in both integrators.
+  if (m.model == MaterialModel::NffPhong || m.model == MaterialModel::Phong) return storage.emplace<PhongBSDF>(m, n);
+  return make_bsdf(m, hit, to_viewer, m.ior, storage);
+}
+
 bool WhittedDirectLighting::passes_through(const Material& m, const Hit& hit, SampleContext& context) {
   return passes_through_hole(m, hit, context.rng);
 }
@@ -107,7 +116,8 @@ Rgb WhittedDirectLighting::direct_lighting(const Hit& hit, const Material& m, co
   Rgb sum(0.0f);
   if (m.kd <= 0 && m.ks <= 0) return sum;
   const Vec3 viewer_side = face_forward(hit.geometric_normal, to_viewer);
-  const PhongBSDF bsdf(m, n);
+  BSDFStorage storage;
+  const BSDF& bsdf = direct_light_bsdf(m, hit, n, to_viewer, storage);
   for (size_t i = 0; i < scene_.point_lights.size(); ++i) {
     const PointLight& light = scene_.point_lights[i];
     const Vec3 to_light = light.directional ? -light.direction : light.position - hit.point;
@@ -233,7 +243,8 @@ Rgb WhittedDirectLighting::area_lighting(const Hit& hit, const Material& m, cons
     // Emissive triangles are geometry that mirror and glossy rays see; their highlight comes
     // through those rays, so light sampling adds only the diffuse part (no double count).
     const bool reflections_see_it = light.shape == AreaLight::Shape::Triangles && m.ks > 0;
-    const PhongBSDF bsdf(m, n);
+    BSDFStorage storage;
+    const BSDF& bsdf = direct_light_bsdf(m, hit, n, to_viewer, storage);
     auto contribution = [&](int i) {
       const LightSample& s = samples[i].sample;
       return bsdf.eval(to_viewer, s.direction, reflections_see_it ? kLobeDiffuse : kLobeAll) * s.weight;

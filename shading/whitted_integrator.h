@@ -66,6 +66,9 @@ class WhittedDirectLighting {
   bool shadow_blocked(const Ray& shadow, SampleContext& context) const;
   // Whether a ray that hit a surface with holes goes on through it (alpha mask or blend).
   static bool passes_through(const Material& m, const Hit& hit, SampleContext& context);
+  // The BSDF that direct light from the point and area lights is reflected by.
+  static const BSDF& direct_light_bsdf(const Material& m, const Hit& hit, const Vec3& n, const Vec3& to_viewer,
+                                       BSDFStorage& storage);
 
  protected:
   // Which point lights' shadow rays from a camera hit were traced already (in a packet with
