@@ -26,8 +26,12 @@ std::unique_ptr<Integrator> make_integrator(const Scene& scene, const Intersecto
         return std::make_unique<SpectralWhittedIntegrator>(scene, intersector, options);
       return std::make_unique<WhittedIntegrator>(scene, intersector, options);
     }
-    case IntegratorKind::Path:
-      return std::make_unique<PathIntegrator>(scene, intersector, PathOptions::from(settings));
+    case IntegratorKind::Path: {
+      const PathOptions options = PathOptions::from(settings);
+      if (renders_spectrally(scene, settings))
+        return std::make_unique<SpectralPathIntegrator>(scene, intersector, options);
+      return std::make_unique<PathIntegrator>(scene, intersector, options);
+    }
   }
   throw SettingError("integrator", "unknown integrator");
 }

@@ -30,7 +30,8 @@ bool plane_hit(const Ray& ray, const Vec3& p0, const Vec3& n, float t_max, float
 
 }  // namespace
 
-PathIntegrator::PathIntegrator(const Scene& scene, const Intersector& intersector, const PathOptions& options)
+template <typename Lanes>
+BasicPathIntegrator<Lanes>::BasicPathIntegrator(const Scene& scene, const Intersector& intersector, const PathOptions& options)
     : scene_(scene), intersector_(intersector), options_(options), lights_(make_lights(scene)) {
   for (const Material& m : scene.materials) has_holes_ |= m.has_holes();
   light_of_material_.assign(scene.materials.size(), -1);
@@ -45,7 +46,8 @@ PathIntegrator::PathIntegrator(const Scene& scene, const Intersector& intersecto
   }
 }
 
-bool PathIntegrator::intersect_light_shapes(const Ray& ray, float t_max, LightHit& found) const {
+template <typename Lanes>
+bool BasicPathIntegrator<Lanes>::intersect_light_shapes(const Ray& ray, float t_max, LightHit& found) const {
   bool any = false;
   for (int index : shape_lights_) {
     const AreaLight& a = scene_.area_lights[size_t(index) - scene_.point_lights.size()];
@@ -96,7 +98,8 @@ bool PathIntegrator::intersect_light_shapes(const Ray& ray, float t_max, LightHi
   return any;
 }
 
-bool PathIntegrator::occluded(const Ray& ray, SampleContext& context) const {
+template <typename Lanes>
+bool BasicPathIntegrator<Lanes>::occluded(const Ray& ray, SampleContext& context) const {
   if (!has_holes_) return intersector_.occluded(ray);
   Ray shadow = ray;
   const bool bounded = std::isfinite(shadow.t_max);
@@ -111,17 +114,23 @@ bool PathIntegrator::occluded(const Ray& ray, SampleContext& context) const {
   return true;
 }
 
-Rgb PathIntegrator::radiance(const Ray& camera_ray, SampleContext& context) const {
-  return trace_path(camera_ray, nullptr, false, context);
+template <typename Lanes>
+Rgb BasicPathIntegrator<Lanes>::radiance(const Ray& camera_ray, SampleContext& context) const {
+  Lanes lanes = Lanes::for_sample(context);
+  return lanes.to_rgb(trace_path(camera_ray, nullptr, false, lanes, context));
 }
 
-Rgb PathIntegrator::radiance_from_first_hit(const Ray& camera_ray, const Hit* hit, SampleContext& context) const {
-  return trace_path(camera_ray, hit, true, context);
+template <typename Lanes>
+Rgb BasicPathIntegrator<Lanes>::radiance_from_first_hit(const Ray& camera_ray, const Hit* hit,
+                                                       SampleContext& context) const {
+  Lanes lanes = Lanes::for_sample(context);
+  return lanes.to_rgb(trace_path(camera_ray, hit, true, lanes, context));
 }
 
-Rgb PathIntegrator::trace_path(const Ray& camera_ray, const Hit* first_hit, bool first_known,
-                               SampleContext& context) const {
-  Rgb L(0.0f), beta(1.0f);
+template <typename Lanes>
+auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* first_hit, bool first_known,
+                                            Lanes& lanes, SampleContext& context) const -> Spectrum {
+  Spectrum L = Lanes::uniform(0.0f), beta = Lanes::uniform(1.0f);
   Ray ray = camera_ray;
   MediumStack media;
   // What the previous vertex's BSDF sample was, for weighing an emitter the ray then hits.
@@ -147,7 +156,9 @@ Rgb PathIntegrator::trace_path(const Ray& camera_ray, const Hit* first_hit, bool
       const Rgb& sigma = scene_.materials[media.innermost()].absorption;
       if (sigma != Rgb(0.0f)) {
         const float s = hit ? hit->t * length(ray.direction) : INFINITY;
-        beta = beta * Rgb(std::exp(-sigma.x * s), std::exp(-sigma.y * s), std::exp(-sigma.z * s));
+        beta = beta * Lanes::map(lanes.reflectance(sigma), [s](float sigma_lane) {
+          return sigma_lane > 0 ? std::exp(-sigma_lane * s) : 1.0f;
+        });
       }
     }
     // A quad, disk or sphere light in front of the surface (or of nothing).
@@ -163,13 +174,13 @@ Rgb PathIntegrator::trace_path(const Ray& camera_ray, const Hit* first_hit, bool
               light_choice_pdf(light_hit.light) * light.pdf_li(previous_point, light_hit.point, light_hit.normal);
           weight = power_heuristic(bsdf_pdf, light_pdf);
         }
-        L += beta * Le * weight;
+        L += beta * lanes.illuminant(Le) * weight;
       }
       break;  // lights are opaque and do not reflect
     }
     if (!hit) {
       // The background is light arriving from far away, seen by camera and escaping rays.
-      L += beta * scene_.background;
+      if (scene_.background != Rgb(0.0f)) L += beta * lanes.illuminant(scene_.background);
       break;
     }
     const Material& stored = scene_.materials[hit->material];
@@ -193,7 +204,7 @@ Rgb PathIntegrator::trace_path(const Ray& camera_ray, const Hit* first_hit, bool
                                 lights_[size_t(light)]->pdf_li(previous_point, hit->point, hit->geometric_normal);
         weight = power_heuristic(bsdf_pdf, light_pdf);
       }
-      L += beta * m.emission * weight;
+      L += beta * lanes.illuminant(m.emission) * weight;
     }
     if (depth >= options_.max_depth) break;
 
@@ -202,9 +213,20 @@ Rgb PathIntegrator::trace_path(const Ray& camera_ray, const Hit* first_hit, bool
     float eta = 1.0f;
     if (m.is_dielectric()) {
       const MediumStack beyond = media.left(hit->material);
-      const float here = media.empty() ? 1.0f : scene_.materials[media.innermost()].ior;
-      const float outside_ior = front ? here : (beyond.empty() ? 1.0f : scene_.materials[beyond.innermost()].ior);
-      eta = m.thin_walled ? m.ior : m.ior / outside_ior;
+      const Material* here = media.empty() ? nullptr : &scene_.materials[media.innermost()];
+      const Material* outside = front ? here : (beyond.empty() ? nullptr : &scene_.materials[beyond.innermost()]);
+      if constexpr (Lanes::kSpectral) {
+        // The index differs per wavelength: from here on the path follows the hero's, and
+        // its companions end (their share goes to the hero, 4 x lane 0: unbiased).
+        if (!lanes.hero_only && (m.is_dispersive() || (outside && outside->is_dispersive()))) {
+          float hero[Lanes::kIorLanes] = {};
+          hero[0] = float(Lanes::kIorLanes) * Lanes::lane(beta, 0);
+          beta = Lanes::from_lanes(hero);
+          lanes.hero_only = true;
+        }
+      }
+      const float n_outside = outside ? lanes.ior(*outside, 0) : 1.0f;
+      eta = m.thin_walled ? lanes.ior(m, 0) : lanes.ior(m, 0) / n_outside;
     }
     BSDFStorage storage;
     const BSDF& bsdf = make_bsdf(m, *hit, wo, eta, storage);
@@ -228,7 +250,7 @@ Rgb PathIntegrator::trace_path(const Ray& camera_ray, const Hit* first_hit, bool
             const float choice = light_choice_pdf(chosen);
             const float light_pdf = choice * ls->pdf;
             const float weight = light.is_delta() ? 1.0f : power_heuristic(light_pdf, bsdf.pdf(wo, ls->wi));
-            L += beta * f * ls->L * (weight / light_pdf);
+            L += beta * lanes.reflectance(f) * lanes.illuminant(ls->L) * (weight / light_pdf);
           }
         }
       }
@@ -242,7 +264,7 @@ Rgb PathIntegrator::trace_path(const Ray& camera_ray, const Hit* first_hit, bool
     // A reflected ray must leave on the viewer's side of the geometric surface and a
     // transmitted one on the other, or it would cross the surface the shading normal bent.
     if (((dot(bs->wi, hit->geometric_normal) > 0) == front) == transmits) break;
-    beta = beta * bs->weight;
+    beta = beta * lanes.reflectance(bs->weight);
     specular_bounce = bs->is_specular();
     bsdf_pdf = bs->pdf;
     previous_point = hit->point;
@@ -255,7 +277,7 @@ Rgb PathIntegrator::trace_path(const Ray& camera_ray, const Hit* first_hit, bool
 
     // Russian roulette (pbrt-v4 §13.4.3): past rr_depth, a path continues with probability
     // its throughput (at least 5%), and is divided by it, so the estimate stays unbiased.
-    const float importance = max_component(beta) * eta_scale;
+    const float importance = Lanes::max_value(beta) * eta_scale;
     if (!(importance > 0) || !std::isfinite(importance)) break;
     if (depth > options_.rr_depth) {
       const float q = std::max(0.05f, 1.0f - importance);
@@ -265,5 +287,8 @@ Rgb PathIntegrator::trace_path(const Ray& camera_ray, const Hit* first_hit, bool
   }
   return L;
 }
+
+template class BasicPathIntegrator<RgbLanes>;
+template class BasicPathIntegrator<SpectralLanes>;
 
 }  // namespace durer

@@ -10,6 +10,11 @@
 // triangles are scene geometry as in every integrator. `max_depth` counts scattering events:
 // 0 shows only what emits, 1 is direct lighting, as pbrt-v4's maxdepth (Mitsuba 3's
 // max_depth is one more: it counts the camera ray).
+//
+// One source serves RGB and sampled wavelengths (the template parameter, as for Whitted): at
+// a dispersive surface the path can follow one wavelength only, and the hero's companions
+// are terminated there (pbrt-v4's SampledWavelengths::TerminateSecondary), so that a prism
+// throws a rainbow: the caustic that Whitted's rays cannot carry.
 #pragma once
 
 #include <memory>
@@ -21,6 +26,7 @@
 #include "renderer/render_settings.h"
 #include "renderer/scene.h"
 #include "shading/lights.h"
+#include "shading/wavelength_lanes.h"
 
 namespace durer {
 
@@ -36,9 +42,11 @@ struct PathOptions {
   }
 };
 
-class PathIntegrator final : public Integrator {
+template <typename Lanes>
+class BasicPathIntegrator final : public Integrator {
  public:
-  PathIntegrator(const Scene& scene, const Intersector& intersector, const PathOptions& options);
+  using Spectrum = typename Lanes::Spectrum;
+  BasicPathIntegrator(const Scene& scene, const Intersector& intersector, const PathOptions& options);
   Rgb radiance(const Ray& camera_ray, SampleContext& context) const override;
   Rgb radiance_from_first_hit(const Ray& camera_ray, const Hit* hit, SampleContext& context) const override;
 
@@ -51,7 +59,8 @@ class PathIntegrator final : public Integrator {
   bool intersect_light_shapes(const Ray& ray, float t_max, LightHit& found) const;
 
  private:
-  Rgb trace_path(const Ray& camera_ray, const Hit* first_hit, bool first_known, SampleContext& context) const;
+  Spectrum trace_path(const Ray& camera_ray, const Hit* first_hit, bool first_known, Lanes& lanes,
+                      SampleContext& context) const;
   // Whether the segment of a shadow ray is blocked (surfaces with holes let it through).
   bool occluded(const Ray& shadow, SampleContext& context) const;
   // The probability of choosing light `i` for next-event estimation.
@@ -65,5 +74,10 @@ class PathIntegrator final : public Integrator {
   std::vector<int> light_of_material_;  // emissive-triangle light of each material, or -1
   bool has_holes_ = false;
 };
+
+using PathIntegrator = BasicPathIntegrator<RgbLanes>;
+using SpectralPathIntegrator = BasicPathIntegrator<SpectralLanes>;
+extern template class BasicPathIntegrator<RgbLanes>;
+extern template class BasicPathIntegrator<SpectralLanes>;
 
 }  // namespace durer

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -352,6 +353,76 @@ TEST(JsonSceneReader, missing_file_is_an_error_naming_the_file) {
   } catch (const SceneError& e) {
     EXPECT_EQ(e.file(), path);
   }
+}
+
+
+// One named material in an otherwise empty scene.
+std::string with_material(const std::string& material) {
+  return R"({"materials": {"m": )" + material + R"(}, "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 1, "material": "m"}]})";
+}
+
+const durer::Material& only_material(const Scene& scene) { return scene.materials.at(0); }
+
+TEST(JsonSceneReader, untyped_materials_are_phong_in_physical_units_and_nff_keeps_its_own) {
+  const Scene scene = read_json_scene(with_material(R"({"color": 0.5, "kd": 0.8})"), "s.json");
+  EXPECT_EQ(only_material(scene).model, durer::MaterialModel::Phong);
+  EXPECT_TRUE(only_material(scene).physical());
+  EXPECT_FALSE(durer::Material{}.physical());  // the NFF reader's: the SPD's meaning
+  EXPECT_EQ(read_json_scene(with_material(R"({"type": "phong", "kd": 0.8})"), "s.json").materials[0].model,
+            durer::MaterialModel::Phong);
+}
+
+TEST(JsonSceneReader, typed_materials_read_their_parameters) {
+  {
+    const durer::Material m = only_material(read_json_scene(with_material(R"({"type": "diffuse", "reflectance": [0.1, 0.2, 0.3]})"), "s.json"));
+    EXPECT_EQ(m.model, durer::MaterialModel::Diffuse);
+    expect_vec_eq(m.color, {0.1f, 0.2f, 0.3f});
+  }
+  {
+    const durer::Material m = only_material(read_json_scene(
+        with_material(R"({"type": "conductor", "alpha": 0.2, "eta": [0.2, 0.4, 1.4], "k": [3.6, 2.4, 1.8]})"), "s.json"));
+    EXPECT_EQ(m.model, durer::MaterialModel::Conductor);
+    EXPECT_FLOAT_EQ(m.microfacet_alpha, 0.2f);
+    EXPECT_TRUE(m.complex_ior);
+    // Whitted's mirror is tinted by the Fresnel reflectance at normal incidence.
+    EXPECT_NEAR(m.specular_color.x, (0.64f + 3.6f * 3.6f) / (1.44f + 3.6f * 3.6f), 1e-6f);
+  }
+  {
+    const durer::Material m = only_material(read_json_scene(with_material(R"({"type": "conductor", "roughness": 0.5, "f0": [0.9, 0.6, 0.3]})"), "s.json"));
+    EXPECT_FLOAT_EQ(m.microfacet_alpha, 0.25f);  // alpha = roughness^2
+    EXPECT_FALSE(m.complex_ior);
+    expect_vec_eq(m.specular_color, {0.9f, 0.6f, 0.3f});
+  }
+  {
+    const durer::Material m = only_material(read_json_scene(
+        with_material(R"({"type": "dielectric", "ior": 1.33, "alpha": 0.1, "attenuation_color": 0.5, "attenuation_distance": 2})"), "s.json"));
+    EXPECT_EQ(m.model, durer::MaterialModel::Dielectric);
+    EXPECT_TRUE(m.is_dielectric());
+    EXPECT_FLOAT_EQ(m.ior, 1.33f);
+    EXPECT_NEAR(m.absorption.x, std::log(2.0f) / 2, 1e-6f);
+  }
+  {
+    const durer::Material m = only_material(read_json_scene(
+        with_material(R"({"type": "gltf", "base_color": [1, 0.5, 0.2], "metallic": 0.3, "roughness": 0.4, "ior": 1.4})"), "s.json"));
+    EXPECT_EQ(m.model, durer::MaterialModel::Gltf);
+    EXPECT_FLOAT_EQ(m.pbr.metallic, 0.3f);
+    EXPECT_FLOAT_EQ(m.pbr.roughness, 0.4f);
+    EXPECT_FLOAT_EQ(m.ior, 1.4f);
+  }
+}
+
+TEST(JsonSceneReader, bad_material_parameters_name_the_key) {
+  expect_error_at_path(with_material(R"({"type": "velvet"})"), "scene.materials.m.type", "unknown material type 'velvet'");
+  expect_error_at_path(with_material(R"({"type": "conductor", "roughness": 1.5})"), "scene.materials.m.roughness", "[0, 1]");
+  expect_error_at_path(with_material(R"({"type": "conductor", "alpha": -0.1})"), "scene.materials.m.alpha", "[0, 1]");
+  expect_error_at_path(with_material(R"({"type": "conductor", "alpha": 0.1, "roughness": 0.1})"), "scene.materials.m.roughness", "not both");
+  expect_error_at_path(with_material(R"({"type": "conductor", "eta": [0, 1, 1]})"), "scene.materials.m.eta", "positive");
+  expect_error_at_path(with_material(R"({"type": "diffuse", "reflectance": [-0.1, 0.5, 0.5]})"), "scene.materials.m.reflectance", "negative");
+  expect_error_at_path(with_material(R"({"type": "dielectric", "ior": 0})"), "scene.materials.m.ior", "positive");
+  expect_error_at_path(with_material(R"({"type": "dielectric", "ior": -1.5})"), "scene.materials.m.ior", "positive");
+  expect_error_at_path(with_material(R"({"type": "diffuse", "roughnes": 0.5})"), "scene.materials.m.roughnes", "unknown parameter");
+  expect_error_at_path(with_material(R"({"type": "gltf", "metallic": 2})"), "scene.materials.m.metallic", "[0, 1]");
+  expect_error_at_path(with_material(R"({"type": "diffuse", "reflectance": "red"})"), "scene.materials.m.reflectance", "expected");
 }
 
 }  // namespace

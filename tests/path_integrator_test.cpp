@@ -235,5 +235,34 @@ TEST(PathIntegrator, light_shape_intersection_finds_quads_disks_and_spheres) {
   EXPECT_NEAR(hit.t, 1.0f, 1e-5f);
 }
 
+TEST(PathIntegrator, glass_and_mirror_spheres_in_a_uniform_environment_return_it) {
+  // White furnaces for the delta BSDFs: a non-absorbing dielectric (every path leaves again,
+  // the radiance scaling of going in and coming out cancelling) and a perfect mirror.
+  for (const MaterialModel model : {MaterialModel::Dielectric, MaterialModel::Conductor}) {
+    Scene scene;
+    Material m;
+    m.model = model;
+    if (model == MaterialModel::Dielectric) {
+      m.transmittance = 1;
+      m.ior = 1.5f;
+    } else {
+      m.ks = 1;
+      m.specular_color = Rgb(1.0f);  // Schlick with F0 = 1
+    }
+    m.kd = 0;
+    scene.materials.push_back(m);
+    scene.spheres.push_back({{0, 0, 0}, 1.0f, 0, false});
+    scene.background = Rgb(0.5f, 1.0f, 2.0f);
+    scene.finalize();
+    TracingThreads threads(1);
+    const auto intersector = make_embree_intersector(scene);
+    const PathIntegrator path(scene, *intersector, deep_paths());
+    for (const Vec3& origin : {Vec3(0.2f, 0.1f, 5), Vec3(0.9f, 0, 5)}) {
+      const Estimate e = estimate(path, ray_from(origin, {0, 0, -1}), 4000);
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(e.mean[c], scene.background[c], 0.01f * scene.background[c]) << c;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace durer
