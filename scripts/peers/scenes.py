@@ -214,10 +214,12 @@ def scene(name):
 # ------------------------------------------------------------------------------------------
 # durer
 
-def _durer_document(s, materials, integrator):
+def _durer_document(s, materials):
     doc = {
         "camera": {"from": s.camera.origin, "at": s.camera.target, "up": s.camera.up, "fov": s.camera.fov},
-        "render": {"width": s.width, "height": s.height, "spp": 16, "integrator": integrator},
+        # No "integrator": scripts/peers/compare.py passes --integrator (whitted for the
+        # direct-light scene, path for the others).
+        "render": {"width": s.width, "height": s.height, "spp": 16},
         "background": [0, 0, 0],
         "materials": materials,
         "lights": [
@@ -226,7 +228,7 @@ def _durer_document(s, materials, integrator):
         ],
         "shapes": [],
     }
-    if integrator == "path":
+    if s.integrator == "path":
         doc["render"]["max_depth"] = s.max_depth
     for q in s.quads:
         p0, p1 = q.corner, _add(q.corner, q.edge_u)
@@ -240,7 +242,7 @@ def _durer_document(s, materials, integrator):
 
 def durer_scene(s):
     """The scene in durer's JSON, materials in the issue-18 schema."""
-    return _durer_document(s, s.materials, "whitted" if s.integrator == "direct" else "path")
+    return _durer_document(s, s.materials)
 
 
 def phong_scene(s):
@@ -251,9 +253,7 @@ def phong_scene(s):
         if m["type"] != "diffuse":
             raise ValueError(f"{s.name}: material '{name}' ({m['type']}) has no Phong equivalent")
         materials[name] = {"kd": 1.0, "color": m["reflectance"]}
-    doc = _durer_document(s, materials, "whitted")
-    doc["render"].pop("integrator")  # the option predates the schema; whitted is the default
-    return doc
+    return _durer_document(s, materials)
 
 
 # ------------------------------------------------------------------------------------------
