@@ -103,16 +103,16 @@ def main():
         if args.width or args.height:
             width, height = args.width or width, args.height or height
         suffix = "" if (width, height) == (s.width, s.height) else f"_{width}x{height}"
-        start = time.monotonic()
+        start, start_cpu = time.monotonic(), time.process_time()
         mean, variance = render(mi, s, args.spp, width, height, args.passes)
-        seconds = time.monotonic() - start
+        seconds, cpu_seconds = time.monotonic() - start, time.process_time() - start_cpu
         path = os.path.join(args.out, f"{name}_mitsuba{suffix}.exr")
         write_exr(mi, path, mean)
         if args.variance:
             write_exr(mi, os.path.join(args.out, f"{name}_mitsuba{suffix}_variance.exr"), variance)
         means = mean.reshape(-1, 3).mean(axis=0)
         print(f"{name}: {width}x{height}, {args.spp} spp in {args.passes} passes, {VARIANT}, "
-              f"mitsuba {mi.__version__}: {seconds:.1f} s; mean RGB {means[0]:.6f} {means[1]:.6f} {means[2]:.6f} "
+              f"mitsuba {mi.__version__}: {seconds:.1f} s wall, {cpu_seconds:.1f} s CPU; mean RGB {means[0]:.6f} {means[1]:.6f} {means[2]:.6f} "
               f"-> {path}", flush=True)
 
 
