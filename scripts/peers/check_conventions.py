@@ -1,0 +1,99 @@
+#!/usr/bin/env python3
+"""Checks by rendering that durer and Mitsuba read scripts/peers/scenes.py the same way.
+
+  .peers/venv/bin/python scripts/peers/check_conventions.py DURER_BINARY
+
+On small, quick renders of cornell_direct (Phong materials for durer, as today's Whitted
+integrator reads them):
+  - quad emission side: with edge_u and edge_v swapped the light faces the ceiling, and the
+    floor (the image's bottom rows) must go dark in both renderers while the ceiling above the
+    light lights up;
+  - image orientation: the red wall (x = -1) is on the left of both images, the green one on
+    the right;
+  - framing: the two images' column and row profiles (each channel summed over the other
+    axis, normalised) agree, which they would not with a different field of view or axis.
+Prints what it measured; exit 1 if a check fails.
+"""
+
+import copy
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+
+SIZE = 48
+SPP = 64
+
+
+def flipped(s):
+    f = copy.deepcopy(s)
+    for light in f.lights:
+        light.edge_u, light.edge_v = light.edge_v, light.edge_u
+    return f
+
+
+def main():
+    import numpy as np
+    import render_mitsuba
+    import scenes
+
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    durer = sys.argv[1]
+    mi = render_mitsuba.import_mitsuba()
+    work = tempfile.mkdtemp(prefix="durer-peers-check-")
+    base = scenes.cornell_direct()
+    base.width = base.height = SIZE
+
+    def mitsuba(s):
+        return render_mitsuba.render(mi, s, SPP, SIZE, SIZE, 1)[0].astype(np.float64)
+
+    def durer_render(s, tag):
+        path = os.path.join(work, tag + ".json")
+        with open(path, "w") as f:
+            json.dump(scenes.phong_scene(s), f)
+        out = os.path.join(work, tag + ".exr")
+        subprocess.run([durer, "render", path, "-o", out, "--spp", str(SPP)], check=True, capture_output=True)
+        bitmap = mi.Bitmap(out)
+        return np.array(bitmap, dtype=np.float64)[..., :3]
+
+    failures = []
+    images = {}
+    for who, render in (("mitsuba", mitsuba), ("durer", lambda s: durer_render(s, "check"))):
+        img = render(base)
+        # Phong durer lacks 1/pi: compare shapes, not levels.
+        images[who] = img
+        dark = render(flipped(base)) if who == "mitsuba" else durer_render(flipped(base), "flipped")
+        floor = slice(SIZE - SIZE // 6, SIZE)  # rows that see only the floor
+        top = slice(0, SIZE // 6)              # rows that see only the ceiling
+        floor_ratio = dark[floor].mean() / img[floor].mean()
+        ceiling_ratio = dark[top].mean() / max(img[top].mean(), 1e-12)
+        print(f"{who}: light turned to face the ceiling: floor {floor_ratio:.4f} and ceiling {ceiling_ratio:.1f} "
+              f"times as bright as with the light facing down")
+        if floor_ratio > 0.01 or ceiling_ratio < 10:
+            failures.append(f"{who}: the quad light does not emit from the side cross(edge_u, edge_v) only")
+        third = SIZE // 3
+        left, right = img[:, :third].reshape(-1, 3).mean(0), img[:, -third:].reshape(-1, 3).mean(0)
+        print(f"{who}: left third RGB {left.round(4)}, right third RGB {right.round(4)}")
+        if not (left[0] / left[1] > 1.5 and right[1] / right[0] > 1.5):
+            failures.append(f"{who}: the red wall is not on the left and the green one on the right")
+
+    for axis, label in ((0, "columns"), (1, "rows")):
+        profiles = [images[w].sum(axis=axis) / images[w].sum() for w in ("mitsuba", "durer")]
+        worst = float(np.abs(profiles[0] - profiles[1]).max() / profiles[0].mean())
+        print(f"{label}: largest difference of the normalised profiles, over their mean: {worst:.3f}")
+        if worst > 0.25:
+            failures.append(f"the image {label} do not line up: framing differs")
+
+    for f in failures:
+        print("FAIL: " + f)
+    print("conventions match" if not failures else f"{len(failures)} check(s) failed")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
