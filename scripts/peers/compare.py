@@ -8,9 +8,9 @@ SCENE is a name from scripts/peers/scenes.py. durer renders tests/data/peers/SCE
 SCENE_phong.json with --phong: the same scene in the Phong materials today's Whitted integrator
 reads) at the reference's size, with --variance-image. Reported: each channel's image mean
 for both, durer / reference, the relative difference, the RMSE, then `durer diff` in its
-threshold mode and in its noise-aware mode (z-tests of equal means; the variance is durer's
-per-sample variance image, with --test-spp and --reference-spp so that both renders' noise is
-counted, the reference's taken as durer's per-sample variance over its spp).
+threshold mode and in its noise-aware mode (z-tests of equal means; the variance of the
+difference is durer's per-sample variance / spp plus the reference's SCENE_mitsuba_variance.exr,
+or, without that file, durer's per-sample variance with --test-spp and --reference-spp).
 
 Exit status: 0 when every channel mean is within --mean-tolerance (default 0.5%, issue 18's
 target) of the reference's, 1 otherwise, 2 on a usage or render error.
@@ -55,6 +55,24 @@ def read_exr(path):
     return np.array(bitmap, dtype=np.float64)[..., :3]
 
 
+def write_exr(path, array):
+    import numpy as np
+    array = np.ascontiguousarray(array, dtype=np.float32)
+    try:
+        import OpenImageIO as oiio
+        out = oiio.ImageOutput.create(path)
+        out.open(path, oiio.ImageSpec(array.shape[1], array.shape[0], 3, "float"))
+        out.write_image(array)
+        out.close()
+        return
+    except ImportError:
+        pass
+    import mitsuba as mi
+    if mi.variant() is None:
+        mi.set_variant("scalar_rgb")
+    mi.Bitmap(array, mi.Bitmap.PixelFormat.RGB).write(path)
+
+
 def main():
     import numpy as np
     import scenes
@@ -75,6 +93,9 @@ def main():
     ap.add_argument("--threads", type=int, help="passed to durer render --threads")
     ap.add_argument("--mean-tolerance", type=float, default=0.005,
                     help="largest relative difference of a channel mean that passes (default 0.005)")
+    ap.add_argument("--scale", type=float, default=1.0,
+                    help="multiply durer's image by this (its variance by the square) before comparing: "
+                         "1/pi (0.3183099) shows whether a missing 1/pi is the whole difference")
     ap.add_argument("--keep", help="folder to keep durer's image, variance and diff heat maps in")
     args = ap.parse_args()
 
@@ -112,6 +133,14 @@ def main():
         print("  " + summary[-1])
 
     test = read_exr(image)
+    if args.scale != 1.0:
+        test = test * args.scale
+        image = image.replace(".exr", f"_scaled.exr")
+        write_exr(image, test)
+        scaled_variance = variance.replace(".exr", "_scaled.exr")
+        write_exr(scaled_variance, read_exr(variance) * args.scale ** 2)
+        variance = scaled_variance
+        print(f"  durer's image scaled by {args.scale:g}")
     if test.shape != ref.shape:
         print(f"compare: durer's image is {test.shape}, the reference {ref.shape}", file=sys.stderr)
         return 2
@@ -119,7 +148,8 @@ def main():
     test_mean = test.reshape(-1, 3).mean(axis=0)
     rmse = np.sqrt(((test - ref) ** 2).reshape(-1, 3).mean(axis=0))
     print(f"\n{s.name}: durer {integrator} {args.spp} spp ({os.path.relpath(scene_file, REPO)}) against "
-          f"{os.path.relpath(reference, REPO)}, {width}x{height}")
+          f"{os.path.relpath(reference, REPO)}, {width}x{height}"
+          + (f", durer scaled by {args.scale:g}" if args.scale != 1.0 else ""))
     print(f"  {'channel':8} {'reference':>12} {'durer':>12} {'durer/ref':>10} {'rel. diff':>10} {'RMSE':>10}")
     passed = True
     for c, name in enumerate("RGB"):
@@ -131,11 +161,24 @@ def main():
               f"{'' if ok else '  (beyond ' + format(args.mean_tolerance, '.1%') + ')'}")
     print(f"  image mean {'within' if passed else 'NOT within'} {args.mean_tolerance:.1%} per channel")
 
+    # The noise-aware test needs each render's own noise. The reference's variance image (of its
+    # pixel estimate, from its independent passes) and durer's (of one sample) make the
+    # variance of the difference; without the former, durer diff is told the reference's spp
+    # and takes durer's per-sample variance for it too, which is wrong wherever the two
+    # renderers' estimators differ (durer's stratified light samples are far less noisy
+    # than one emitter sample of Mitsuba's).
+    reference_variance = reference.replace(".exr", "_variance.exr")
+    noise_args = ["--variance", variance, "--test-spp", str(args.spp), "--reference-spp", str(args.reference_spp)]
+    if os.path.exists(reference_variance):
+        combined = os.path.join(work, f"{s.name}_difference_variance.exr")
+        write_exr(combined, read_exr(variance) / args.spp + read_exr(reference_variance))
+        noise_args = ["--variance", combined]
+        print(f"  noise-aware variance: durer's per-sample variance / {args.spp} + "
+              f"{os.path.relpath(reference_variance, REPO)}")
     diffs = [
         ("threshold", [args.durer, "diff", reference, image,
                        "--diff-image", os.path.join(work, f"{s.name}_diff_threshold.png")]),
-        ("noise-aware", [args.durer, "diff", reference, image, "--noise-aware", "--variance", variance,
-                         "--test-spp", str(args.spp), "--reference-spp", str(args.reference_spp),
+        ("noise-aware", [args.durer, "diff", reference, image, "--noise-aware", *noise_args,
                          "--diff-image", os.path.join(work, f"{s.name}_diff_noise_aware.png")]),
     ]
     for label, cmd in diffs:
