@@ -135,9 +135,9 @@ def main():
     test = read_exr(image)
     if args.scale != 1.0:
         test = test * args.scale
-        image = image.replace(".exr", f"_scaled.exr")
+        image = os.path.splitext(image)[0] + "_scaled.exr"
         write_exr(image, test)
-        scaled_variance = variance.replace(".exr", "_scaled.exr")
+        scaled_variance = os.path.splitext(variance)[0] + "_scaled.exr"
         write_exr(scaled_variance, read_exr(variance) * args.scale ** 2)
         variance = scaled_variance
         print(f"  durer's image scaled by {args.scale:g}")
@@ -167,7 +167,7 @@ def main():
     # and takes durer's per-sample variance for it too, which is wrong wherever the two
     # renderers' estimators differ (durer's stratified light samples are far less noisy
     # than one emitter sample of Mitsuba's).
-    reference_variance = reference.replace(".exr", "_variance.exr")
+    reference_variance = os.path.splitext(reference)[0] + "_variance.exr"
     noise_args = ["--variance", variance, "--test-spp", str(args.spp), "--reference-spp", str(args.reference_spp)]
     if os.path.exists(reference_variance):
         combined = os.path.join(work, f"{s.name}_difference_variance.exr")
