@@ -11,7 +11,9 @@ integrator reads them):
   - image orientation: the red wall (x = -1) is on the left of both images, the green one on
     the right;
   - framing: the two images' column and row profiles (each channel summed over the other
-    axis, normalised) agree, which they would not with a different field of view or axis.
+    axis, normalised) agree, which they would not with a different field of view or axis;
+    checked on the square box and on rough_materials (2:1, the fov across the shorter axis)
+    with every material made diffuse.
 Prints what it measured; exit 1 if a check fails.
 """
 
@@ -82,12 +84,22 @@ def main():
         if not (left[0] / left[1] > 1.5 and right[1] / right[0] > 1.5):
             failures.append(f"{who}: the red wall is not on the left and the green one on the right")
 
-    for axis, label in ((0, "columns"), (1, "rows")):
-        profiles = [images[w].sum(axis=axis) / images[w].sum() for w in ("mitsuba", "durer")]
-        worst = float(np.abs(profiles[0] - profiles[1]).max() / profiles[0].mean())
-        print(f"{label}: largest difference of the normalised profiles, over their mean: {worst:.3f}")
-        if worst > 0.25:
-            failures.append(f"the image {label} do not line up: framing differs")
+    def compare_profiles(pair, what):
+        for axis, label in ((0, "columns"), (1, "rows")):
+            profiles = [pair[w].sum(axis=axis) / pair[w].sum() for w in ("mitsuba", "durer")]
+            worst = float(np.abs(profiles[0] - profiles[1]).max() / profiles[0].mean())
+            print(f"{what} {label}: largest difference of the normalised profiles, over their mean: {worst:.3f}")
+            if worst > 0.25:
+                failures.append(f"{what}: the image {label} do not line up: framing differs")
+
+    compare_profiles(images, "cornell_direct")
+    wide = scenes.rough_materials()
+    wide.width, wide.height = 2 * SIZE, SIZE
+    wide.materials = {name: {"type": "diffuse", "reflectance": [0.5, 0.5, 0.5]} for name in wide.materials}
+    wide.integrator, wide.emitters_visible = "direct", False  # what durer's Whitted integrator does
+    wide_images = {"mitsuba": render_mitsuba.render(mi, wide, SPP, 2 * SIZE, SIZE, 1)[0].astype(np.float64),
+                   "durer": durer_render(wide, "wide")}
+    compare_profiles(wide_images, "rough_materials, all diffuse")
 
     for f in failures:
         print("FAIL: " + f)
