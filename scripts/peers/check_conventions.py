@@ -5,9 +5,8 @@
 
 On small, quick renders of cornell_direct (Phong materials for durer, as today's Whitted
 integrator reads them):
-  - quad emission side: with edge_u and edge_v swapped the light faces the ceiling, and the
-    floor (the image's bottom rows) must go dark in both renderers while the ceiling above the
-    light lights up;
+  - quad emission side: with edge_u and edge_v swapped the light, which fills a hole in the
+    ceiling, faces out of the box, and the image must go dark in both renderers;
   - image orientation: the red wall (x = -1) is on the left of both images, the green one on
     the right;
   - framing: the two images' column and row profiles (each channel summed over the other
@@ -70,13 +69,9 @@ def main():
         # Phong durer lacks 1/pi: compare shapes, not levels.
         images[who] = img
         dark = render(flipped(base)) if who == "mitsuba" else durer_render(flipped(base), "flipped")
-        floor = slice(SIZE - SIZE // 6, SIZE)  # rows that see only the floor
-        top = slice(0, SIZE // 6)              # rows that see only the ceiling
-        floor_ratio = dark[floor].mean() / img[floor].mean()
-        ceiling_ratio = dark[top].mean() / max(img[top].mean(), 1e-12)
-        print(f"{who}: light turned to face the ceiling: floor {floor_ratio:.4f} and ceiling {ceiling_ratio:.1f} "
-              f"times as bright as with the light facing down")
-        if floor_ratio > 0.01 or ceiling_ratio < 10:
+        ratio = dark.mean() / img.mean()
+        print(f"{who}: light turned to face out of the box: image mean {ratio:.5f} times that with it facing in")
+        if ratio > 0.001:
             failures.append(f"{who}: the quad light does not emit from the side cross(edge_u, edge_v) only")
         third = SIZE // 3
         left, right = img[:, :third].reshape(-1, 3).mean(0), img[:, -third:].reshape(-1, 3).mean(0)

@@ -22,7 +22,9 @@ Conventions matched (checked against io/json_scene_reader.cpp and renderer/camer
   lights   a quad light emits radiance `radiance` from the side cross(edge_u, edge_v) points
            to, in durer (AreaLight.normal) and in Mitsuba (a rectangle's area emitter emits
            along its normal). In Mitsuba the light's rectangle is also a surface; it gets a
-           black diffuse BSDF so that its back reflects nothing.
+           black diffuse BSDF so that it reflects nothing. The scenes put their lights where
+           nothing lies behind them (the box's light fills a hole in the ceiling), so that
+           the light blocking rays in Mitsuba and not in durer makes no difference.
   spheres  analytic in both (durer's Sphere, Mitsuba's `sphere`).
   diffuse  Lambert, ρ/π; Mitsuba's diffuse is wrapped in `twosided` because durer shades
            both sides of a surface.
@@ -120,17 +122,24 @@ def _normalize(a):
 # The scenes
 
 # The Cornell box of assets/scenes/cornell_area.json: [-1, 1] x [-1, 1] x [0, 2], open towards
-# the camera at y = -1, every wall's normal pointing into the box.
+# the camera at y = -1, every wall's normal pointing into the box. The light fills a hole in
+# the ceiling, in the ceiling's plane, as in the real Cornell box: nothing lies behind it, so
+# whether a renderer's area light also blocks rays (Mitsuba's does, durer's Whitted lights do
+# not) changes nothing, and a ray through the hole sees the light's front or black.
 BOX_CAMERA = Camera(origin=[0, -3.9, 1], target=[0, 0, 1], up=[0, 0, 1], fov=40)
+# 0.5 (x) by 0.4 (y), emitting downwards: cross(edge_u, edge_v) = -z.
+BOX_LIGHT = QuadLight(corner=[-0.25, -0.2, 2], edge_u=[0, 0.4, 0], edge_v=[0.5, 0, 0], radiance=[15, 15, 15])
 BOX_WALLS = [
     Quad([-1, -1, 0], [2, 0, 0], [0, 2, 0], "white", "floor"),
-    Quad([-1, -1, 2], [0, 2, 0], [2, 0, 0], "white", "ceiling"),
+    # The ceiling around the light's hole, its normals down.
+    Quad([-1, -1, 2], [0, 0.8, 0], [2, 0, 0], "white", "ceiling_front"),
+    Quad([-1, 0.2, 2], [0, 0.8, 0], [2, 0, 0], "white", "ceiling_back"),
+    Quad([-1, -0.2, 2], [0, 0.4, 0], [0.75, 0, 0], "white", "ceiling_left"),
+    Quad([0.25, -0.2, 2], [0, 0.4, 0], [0.75, 0, 0], "white", "ceiling_right"),
     Quad([-1, 1, 0], [2, 0, 0], [0, 0, 2], "white", "back"),
     Quad([-1, -1, 0], [0, 2, 0], [0, 0, 2], "red", "left"),
     Quad([1, -1, 0], [0, 0, 2], [0, 2, 0], "green", "right"),
 ]
-# 0.5 (x) by 0.4 (y), 2 cm below the ceiling, emitting downwards: cross(edge_u, edge_v) = -z.
-BOX_LIGHT = QuadLight(corner=[-0.25, -0.2, 1.98], edge_u=[0, 0.4, 0], edge_v=[0.5, 0, 0], radiance=[15, 15, 15])
 BOX_MATERIALS = {
     "white": {"type": "diffuse", "reflectance": [0.73, 0.73, 0.73]},
     "red": {"type": "diffuse", "reflectance": [0.63, 0.065, 0.05]},
