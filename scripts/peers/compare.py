@@ -128,9 +128,9 @@ def main():
         print(run.stdout + run.stderr, file=sys.stderr, end="")
         print(f"compare: durer render exited {run.returncode}", file=sys.stderr)
         return 2
-    summary = [line for line in (run.stdout + run.stderr).splitlines() if line.strip()]
-    if summary:
-        print("  " + summary[-1])
+    for line in (run.stdout + run.stderr).splitlines():
+        if line.strip():
+            print("  " + line)
 
     test = read_exr(image)
     if args.scale != 1.0:
