@@ -2,14 +2,15 @@
 """Renders a peer scene with durer and compares it with the peer's reference.
 
   .peers/venv/bin/python scripts/peers/compare.py DURER_BINARY SCENE [--integrator whitted|path]
-      [--spp N] [--max-depth D] [--phong] [--scene-file F.json] [--reference R.exr] [--keep DIR]
+      [--spp N] [--max-depth D] [--phong] [--peer mitsuba|cycles] [--scene-file F.json]
+      [--reference R.exr] [--scale S] [--keep DIR]
 
 SCENE is a name from scripts/peers/scenes.py. durer renders tests/data/peers/SCENE.json (or
 SCENE_phong.json with --phong: the same scene in the Phong materials today's Whitted integrator
 reads) at the reference's size, with --variance-image. Reported: each channel's image mean
 for both, durer / reference, the relative difference, the RMSE, then `durer diff` in its
 threshold mode and in its noise-aware mode (z-tests of equal means; the variance of the
-difference is durer's per-sample variance / spp plus the reference's SCENE_mitsuba_variance.exr,
+difference is durer's per-sample variance / spp plus the reference's variance image (R_variance.exr),
 or, without that file, durer's per-sample variance with --test-spp and --reference-spp).
 
 Exit status: 0 when every channel mean is within --mean-tolerance (default 0.5%, issue 18's
@@ -88,7 +89,9 @@ def main():
                          "which is Mitsuba's max_depth)")
     ap.add_argument("--phong", action="store_true", help="render SCENE_phong.json (durer's Phong materials)")
     ap.add_argument("--scene-file", help="durer scene to render instead of tests/data/peers/SCENE.json")
-    ap.add_argument("--reference", help="reference image (default tests/data/peers/SCENE_mitsuba.exr)")
+    ap.add_argument("--peer", choices=["mitsuba", "cycles"], default="mitsuba",
+                    help="whose reference: tests/data/peers/SCENE_PEER.exr (default mitsuba)")
+    ap.add_argument("--reference", help="reference image (default tests/data/peers/SCENE_PEER.exr)")
     ap.add_argument("--reference-spp", type=int, default=REFERENCE_SPP)
     ap.add_argument("--threads", type=int, help="passed to durer render --threads")
     ap.add_argument("--mean-tolerance", type=float, default=0.005,
@@ -102,7 +105,7 @@ def main():
     s = scenes.scene(args.scene)
     integrator = args.integrator or ("whitted" if s.integrator == "direct" else "path")
     scene_file = args.scene_file or os.path.join(DATA, s.name + ("_phong" if args.phong else "") + ".json")
-    reference = args.reference or os.path.join(DATA, s.name + "_mitsuba.exr")
+    reference = args.reference or os.path.join(DATA, f"{s.name}_{args.peer}.exr")
     for p in (args.durer, scene_file, reference):
         if not os.path.exists(p):
             print(f"compare: {p}: not found", file=sys.stderr)
