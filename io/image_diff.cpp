@@ -238,7 +238,12 @@ void run_noise_test(const LoadedImage& ref, const LoadedImage& test, const Chann
   n.bias_critical_z = two_sided_critical_z(n.bias_alpha);
 
   result.z_map.assign(pixels, 0.0f);
-  std::vector<double> z_sum(channels, 0.0);
+  // The image-wide test is of the mean difference: sum(T − R) over sqrt(sum Var), not a sum
+  // of per-pixel z (Stouffer's). Each z divides by its own sampled variance, and for the skewed
+  // estimates of a path tracer that variance is large exactly where the difference is (a
+  // pixel that caught a firefly), so the z's mean is biased below 0 even for an unbiased
+  // renderer (the bias of a studentised mean); the pooled variance of many pixels is not.
+  std::vector<double> difference_sum(channels, 0.0), variance_sum(channels, 0.0);
   for (size_t p = 0; p < pixels; ++p) {
     for (int c = 0; c < channels; ++c) {
       const float r = ref.at(p, pairing.reference[c]);
@@ -252,7 +257,10 @@ void run_noise_test(const LoadedImage& ref, const LoadedImage& test, const Chann
         z = channel_error(r, t) == 0 ? 0.0 : std::numeric_limits<double>::infinity();
       }
       const double abs_z = std::fabs(z);
-      if (std::isfinite(z)) z_sum[c] += z;
+      if (std::isfinite(z)) {
+        difference_sum[c] += double(t) - double(r);
+        variance_sum[c] += v * scale;
+      }
       if (abs_z > n.per_pixel_critical_z) ++n.rejected;
       if (abs_z > n.max_abs_z) {
         n.max_abs_z = abs_z;
@@ -266,7 +274,7 @@ void run_noise_test(const LoadedImage& ref, const LoadedImage& test, const Chann
   n.min_p_value = std::erfc(n.max_abs_z / std::sqrt(2.0));
   n.bias_z.resize(channels);
   for (int c = 0; c < channels; ++c) {
-    n.bias_z[c] = z_sum[c] / std::sqrt(double(pixels));
+    n.bias_z[c] = variance_sum[c] > 0 ? difference_sum[c] / std::sqrt(variance_sum[c]) : 0.0;
     if (std::fabs(n.bias_z[c]) > n.bias_critical_z) n.bias_rejects = true;
   }
   n.per_pixel_rejects = n.rejected > 0;

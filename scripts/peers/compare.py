@@ -85,8 +85,8 @@ def main():
                     help="durer's integrator (default: whitted for direct-light scenes, path for the others)")
     ap.add_argument("--spp", type=int, default=1024, help="durer's samples per pixel (default 1024)")
     ap.add_argument("--max-depth", type=int,
-                    help="passed to durer as --max-depth (default with --integrator path: the scene's, "
-                         "which is Mitsuba's max_depth)")
+                    help="passed to durer as --max-depth (default with --integrator path: the scene's "
+                         "Mitsuba max_depth minus one, since durer counts bounces)")
     ap.add_argument("--phong", action="store_true", help="render SCENE_phong.json (durer's Phong materials)")
     ap.add_argument("--scene-file", help="durer scene to render instead of tests/data/peers/SCENE.json")
     ap.add_argument("--peer", choices=["mitsuba", "cycles"], default="mitsuba",
@@ -120,7 +120,8 @@ def main():
     command = [args.durer, "render", scene_file, "-o", image, "--spp", str(args.spp), "--integrator", integrator,
                "--width", str(width), "--height", str(height), "--pixel-sampling", "uniform",
                "--filter", "box", "--variance-image", variance]
-    max_depth = args.max_depth if args.max_depth is not None else (s.max_depth if integrator == "path" else None)
+    # durer's path max_depth counts bounces; Mitsuba's max_depth counts vertices, one more.
+    max_depth = args.max_depth if args.max_depth is not None else (s.max_depth - 1 if integrator == "path" else None)
     if max_depth is not None:
         command += ["--max-depth", str(max_depth)]
     if args.threads is not None:

@@ -163,6 +163,16 @@ def cornell_direct():
     )
 
 
+def cornell_direct_path():
+    # The same direct light through the path integrator, which shows the light to the camera.
+    s = cornell_direct()
+    s.name = "cornell_direct_path"
+    s.description = "Cornell box, diffuse surfaces, direct light only through durer's path integrator; light seen"
+    s.integrator = "path"
+    s.emitters_visible = True
+    return s
+
+
 def cornell_gi():
     materials = dict(BOX_MATERIALS)
     materials["glass"] = {"type": "dielectric", "ior": 1.5}
@@ -211,7 +221,7 @@ def rough_materials():
     )
 
 
-SCENES = {s.name: s for s in (cornell_direct(), cornell_gi(), rough_materials())}
+SCENES = {s.name: s for s in (cornell_direct(), cornell_direct_path(), cornell_gi(), rough_materials())}
 
 
 def scene(name):
@@ -238,7 +248,9 @@ def _durer_document(s, materials):
         "shapes": [],
     }
     if s.integrator == "path":
-        doc["render"]["max_depth"] = s.max_depth
+        # durer's max_depth counts bounces (pbrt-v4's meaning), Mitsuba's path vertices: one less.
+        doc["render"]["integrator"] = "path"
+        doc["render"]["max_depth"] = s.max_depth - 1
     for q in s.quads:
         p0, p1 = q.corner, _add(q.corner, q.edge_u)
         p2, p3 = _add(p1, q.edge_v), _add(q.corner, q.edge_v)
