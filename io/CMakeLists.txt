@@ -2,6 +2,7 @@ add_library(durer_io STATIC
   asset_paths.cpp
   atomic_file.cpp
   default_view.cpp
+  environment_image.cpp
   escaped_text.cpp
   gltf_reader.cpp
   image_diff.cpp

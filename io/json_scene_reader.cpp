@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "io/environment_image.h"
 #include "io/gltf_reader.h"
 #include "io/json_mesh_shapes.h"
 #include "io/nff_reader.h"
@@ -180,6 +181,78 @@ Material read_material(const Reader& r, const json& j, const std::string& name) 
   return m;
 }
 
+// "rotation": world <- environment, as three rows [[..], [..], [..]], nine numbers row by row,
+// or {"axis": [x, y, z], "angle": degrees} (right-handed about the axis).
+Affine3 read_environment_rotation(const Reader& r, const json& v) {
+  Affine3 a;
+  if (v.is_object()) {
+    for (const auto& [key, value] : v.items())
+      if (key != "axis" && key != "angle") r.fail("rotation." + key, "unknown key (axis, angle)");
+    Vec3 axis = r.vec3_required(v, "axis");
+    if (!(length(axis) > 0)) r.fail("rotation.axis", "must not be zero");
+    axis = normalize(axis);
+    const double half = r.real_required(v, "angle") * M_PI / 360.0;
+    const float s = float(std::sin(half));
+    return Affine3::rotation(axis.x * s, axis.y * s, axis.z * s, float(std::cos(half)));
+  }
+  const char* expected = "expected [[r00, r01, r02], [r10, r11, r12], [r20, r21, r22]], nine numbers or "
+                         "{\"axis\": [x, y, z], \"angle\": degrees}";
+  if (!v.is_array()) r.fail("rotation", expected);
+  if (v.size() == 9) {
+    for (int i = 0; i < 9; ++i) a.m[i / 3][i % 3] = r.real_value(v[size_t(i)], "rotation");
+  } else if (v.size() == 3) {
+    for (int i = 0; i < 3; ++i) {
+      const Vec3 row = r.vec3_value(v[size_t(i)], "rotation");
+      a.m[i][0] = row.x, a.m[i][1] = row.y, a.m[i][2] = row.z;
+    }
+  } else {
+    r.fail("rotation", expected);
+  }
+  // A rotation: orthonormal rows and determinant +1, within what six printed digits allow.
+  float worst = std::fabs(a.determinant() - 1.0f);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const float d = a.m[i][0] * a.m[j][0] + a.m[i][1] * a.m[j][1] + a.m[i][2] * a.m[j][2];
+      worst = std::max(worst, std::fabs(d - (i == j ? 1.0f : 0.0f)));
+    }
+  if (!(worst <= 1e-3f)) r.fail("rotation", "is not a rotation (orthonormal rows, determinant 1)");
+  return a;
+}
+
+// "environment": {"file": "sky.exr", "intensity": 1, "rotation": ..} | {"color": [r, g, b], ..}
+// | [r, g, b]: the light from infinitely far (renderer/environment.h). The file is found
+// relative to the scene file.
+Environment read_environment(const Reader& top, const json& e, const fs::path& base, Scene& scene) {
+  Environment env;
+  if (e.is_array() || e.is_number()) {
+    env.constant = top.vec3_value(e, "environment");
+    if (env.constant.x < 0 || env.constant.y < 0 || env.constant.z < 0) top.fail("environment", "must not be negative");
+    return env;
+  }
+  if (!e.is_object())
+    top.fail("environment", "expected {\"file\": \"sky.exr\"}, {\"color\": [r, g, b]} or [r, g, b]");
+  const Reader r = top.child("environment");
+  for (const auto& [key, value] : e.items())
+    if (key != "file" && key != "color" && key != "intensity" && key != "rotation")
+      r.fail(key, "unknown key (file, color, intensity, rotation)");
+  if (e.contains("file") && e.contains("color")) r.fail("color", "an environment is a file or a color, not both");
+  if (!e.contains("file") && !e.contains("color")) r.fail("", "needs a \"file\" or a \"color\"");
+  env.intensity = r.real(e, "intensity", env.intensity);
+  if (!(env.intensity >= 0)) r.fail("intensity", "must not be negative");
+  if (e.contains("rotation")) env.to_world = read_environment_rotation(r, e.at("rotation"));
+  if (e.contains("color")) {
+    env.constant = r.vec3(e, "color", env.constant);
+    if (env.constant.x < 0 || env.constant.y < 0 || env.constant.z < 0) r.fail("color", "must not be negative");
+    return env;
+  }
+  const std::string file = r.string(e, "file", "");
+  if (file.empty()) r.fail("file", "is empty");
+  const fs::path path = base / file;
+  scene.input_files.push_back(path.lexically_normal().string());
+  r.included("file", [&] { read_environment_image(path.string(), env); });
+  return env;
+}
+
 }  // namespace
 
 Scene read_json_scene(const std::string& text, const std::string& source) {
@@ -199,12 +272,12 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
   // A misspelt section ("objects" for "shapes") would otherwise be dropped without a word,
   // leaving an empty scene that renders as the background.
   static const char* const kSections[] = {"include_nff", "include_gltf", "subdivision", "camera", "render",
-                                          "background", "materials", "lights", "shapes"};
+                                          "background", "environment", "materials", "lights", "shapes"};
   for (const auto& [key, value] : root.items()) {
     if (std::find(std::begin(kSections), std::end(kSections), key) != std::end(kSections)) continue;
     const size_t at = text.find("\"" + key + "\"");
     spdlog::warn("{}:{}: unknown top-level key '{}' ignored (sections: include_nff, include_gltf, subdivision, "
-                 "camera, render, background, materials, lights, shapes)",
+                 "camera, render, background, environment, materials, lights, shapes)",
                  source, line_of_offset(text, at == std::string::npos ? 0 : at), key);
   }
   const fs::path base = fs::path(source).parent_path();
@@ -329,6 +402,7 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
     }
   }
   scene.background = top.vec3(root, "background", scene.background);
+  if (root.contains("environment")) scene.environment = read_environment(top, root.at("environment"), base, scene);
 
   if (root.contains("lights")) {
     const json& lights = root.at("lights");

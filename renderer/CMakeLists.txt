@@ -1,6 +1,7 @@
 add_library(durer_renderer STATIC
   camera.cpp
   dispersion.cpp
+  environment.cpp
   film.cpp
   light.cpp
   material.cpp

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "renderer/camera.h"
+#include "renderer/environment.h"
 #include "renderer/ray.h"
 #include "renderer/render_settings.h"
 #include "renderer/transform.h"
@@ -87,6 +88,8 @@ class Scene {
   std::vector<PointLight> point_lights;
   std::vector<AreaLight> area_lights;
   Rgb background{0, 0, 0};
+  // Light from infinitely far away; when present, rays that miss see it instead of `background`.
+  Environment environment;
   CameraDesc camera;
   RenderSettings settings;
   std::string source;  // where the scene came from, for messages and metadata

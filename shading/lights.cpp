@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "renderer/sampling.h"
+#include "shading/environment_light.h"
 
 namespace durer {
 
@@ -74,6 +75,7 @@ std::vector<std::unique_ptr<Light>> make_lights(const Scene& scene) {
   std::vector<std::unique_ptr<Light>> lights;
   for (const PointLight& l : scene.point_lights) lights.push_back(std::make_unique<PointLightSource>(l));
   for (const AreaLight& l : scene.area_lights) lights.push_back(std::make_unique<AreaLightSource>(l));
+  if (scene.environment.present()) lights.push_back(std::make_unique<EnvironmentLight>(scene.environment));
   return lights;
 }
 

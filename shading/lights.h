@@ -39,6 +39,14 @@ class Light {
   // The radiance the surface emits at a point with unit normal `light_normal` along the unit
   // direction `w` leaving it (0 for delta lights, and behind a one-sided emitter).
   virtual Rgb emitted(const Vec3& light_normal, const Vec3& w) const = 0;
+
+  // Infinite lights (the environment) surround the scene: a ray that hits nothing reaches
+  // them. Their samples lie at distance infinity, and pdf_li asks for pdf_escaped.
+  virtual bool is_infinite() const { return false; }
+  // The radiance arriving along a ray that leaves the scene in unit direction w.
+  virtual Rgb escaped(const Vec3& w) const { return Rgb(0.0f); }
+  // The pdf per steradian with which sample_li draws the unit direction w.
+  virtual float pdf_escaped(const Vec3& w) const { return 0.0f; }
 };
 
 // A point, spot or directional light (renderer/light.h's PointLight).
@@ -71,7 +79,8 @@ class AreaLightSource final : public Light {
 };
 
 // Every light of the scene, point lights first, then area lights, in the scene's order (the
-// emissive triangles among them, gathered by Scene::finalize). The scene must outlive them.
+// emissive triangles among them, gathered by Scene::finalize), then the environment when the
+// scene has one (shading/environment_light.h). The scene must outlive them.
 std::vector<std::unique_ptr<Light>> make_lights(const Scene& scene);
 
 }  // namespace durer

@@ -482,7 +482,10 @@ auto BasicWhittedIntegrator<Lanes>::shade(const Ray& ray, const Hit* found, int 
     node->weight = lanes.weight_to_rgb(weight);
   }
   if (!found) {
-    const Spectrum background = lanes.illuminant(scene_.background) * attenuation;
+    // The environment, where the scene has one, replaces the flat background colour.
+    const Rgb missed = scene_.environment.present() ? scene_.environment.radiance(normalize(ray.direction))
+                                                    : scene_.background;
+    const Spectrum background = lanes.illuminant(missed) * attenuation;
     if (node) node->radiance = lanes.to_rgb(background);
     return background;
   }

@@ -1,0 +1,48 @@
+// The environment as a light (pbrt-v4 §12.5 ImageInfiniteLight, Mitsuba 3's `envmap`): the
+// radiance of renderer/environment.h arriving from infinitely far away, sampled where it is
+// bright.
+//
+// A constant environment draws directions uniformly over the sphere (pdf 1 / 4 pi). An image is
+// importance-sampled by luminance x sin(theta) with a piecewise-constant 2D distribution over
+// (u, v) (pbrt-v4 §A.5, PiecewiseConstant2D: the marginal over rows, then the conditional within
+// the row), theta at the centre of each texel's row. A point (u, v) drawn with density p(u, v)
+// becomes a direction with density p(u, v) / (2 pi^2 sin theta) per steradian, theta of the
+// direction itself (dw = 2 pi^2 sin theta du dv): pdf_escaped is exact for what sample_li draws.
+//
+// Lookups are nearest-texel, in escaped() as in the distribution: radiance and pdf are the same
+// piecewise-constant function of the texel, so an importance-sampled estimate of a texel's light
+// carries no fireflies from interpolation. (Mitsuba 3 interpolates bilinearly; images of
+// environments smoother than a texel agree, a low-resolution map seen in a mirror shows its
+// texels here.)
+#pragma once
+
+#include <optional>
+
+#include "renderer/environment.h"
+#include "shading/lights.h"
+#include "shading/piecewise_constant.h"
+
+namespace durer {
+
+class EnvironmentLight final : public Light {
+ public:
+  // `environment` must outlive the light.
+  explicit EnvironmentLight(const Environment& environment);
+
+  bool is_delta() const override { return false; }
+  bool is_infinite() const override { return true; }
+  // A direction towards the environment, at distance infinity (s.point is p + wi, as for a
+  // directional light); nothing where the environment is black in every direction.
+  std::optional<LightLiSample> sample_li(const Vec3& p, float u1, float u2) const override;
+  // pdf_escaped of the direction from p towards `on_light` (the environment has no surface).
+  float pdf_li(const Vec3& p, const Vec3& on_light, const Vec3& light_normal) const override;
+  Rgb emitted(const Vec3&, const Vec3&) const override { return Rgb(0.0f); }
+  Rgb escaped(const Vec3& w) const override { return environment_.radiance(w); }
+  float pdf_escaped(const Vec3& w) const override;
+
+ private:
+  const Environment& environment_;
+  PiecewiseConstant2D distribution_;  // images only: luminance x sin(theta) per texel
+};
+
+}  // namespace durer
