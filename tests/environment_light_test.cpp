@@ -132,8 +132,8 @@ void expect_samples_follow_pdf(const EnvironmentLight& light, const Environment&
   }
   const double df = cells - 1;
   EXPECT_LT(chi2, chi2_critical_at_1_percent(df)) << "chi2 " << chi2 << ", df " << df;
-  RecordProperty("chi2", std::to_string(chi2));
-  RecordProperty("df", std::to_string(df));
+  ::testing::Test::RecordProperty("chi2", std::to_string(chi2));
+  ::testing::Test::RecordProperty("df", std::to_string(df));
 }
 
 Affine3 rotation_about(const Vec3& axis, double degrees) {
@@ -193,7 +193,7 @@ TEST(EnvironmentMapping, the_rotation_turns_the_image_into_the_world) {
   EXPECT_EQ(e.radiance(Vec3(0, 0, 1)).y, 0.0f);                           // the top row is up
   EXPECT_EQ(e.radiance(Vec3(0, 0, -1)).y, 2.0f * 3.0f);                   // the bottom row is down
   EXPECT_EQ(e.radiance(normalize(Vec3(0.01f, 1, 0.01f))).x, 0.0f);        // u = 0 along world +Y
-  EXPECT_EQ(e.radiance(normalize(Vec3(1, 0.01f, 0.01f))).x, 2.0f * 2.0f); // u = 1/4 along +X
+  EXPECT_EQ(e.radiance(normalize(Vec3(1, -0.01f, 0.01f))).x, 2.0f * 2.0f); // u = 1/4 along +X
   EXPECT_EQ(e.radiance(normalize(Vec3(-0.01f, -1, 0.01f))).x, 2.0f * 4.0f);
 }
 
@@ -295,7 +295,7 @@ TEST(EnvironmentLight, pdf_escaped_integrates_to_one_over_the_sphere) {
     }
     const double integral = sum * (2.0 / kZ) * (2 * kPiD / kPhi);
     EXPECT_NEAR(integral, 1.0, 2e-3) << (constant ? "constant" : "image");
-    RecordProperty(constant ? "constant_integral" : "image_integral", std::to_string(integral));
+    ::testing::Test::RecordProperty(constant ? "constant_integral" : "image_integral", std::to_string(integral));
   }
 }
 
@@ -322,7 +322,7 @@ TEST(EnvironmentLight, a_constant_environment_gives_an_upward_plane_the_irradian
   // Relative standard error sqrt(8/3 - 1) / sqrt(N) = 0.13%: 0.6% is 4.6 sigma.
   const double expected[3] = {kPiD * 0.4, kPiD * 1.0, kPiD * 2.0};
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(sum[c] / kSamples, expected[c], 6e-3 * expected[c]) << "channel " << c;
-  RecordProperty("irradiance_over_pi_L", std::to_string(sum[2] / kSamples / expected[2]));
+  ::testing::Test::RecordProperty("irradiance_over_pi_L", std::to_string(sum[2] / kSamples / expected[2]));
 }
 
 // The same estimate under the image, importance-sampled, against the exact integral: texel by
@@ -354,7 +354,7 @@ TEST(EnvironmentLight, importance_sampled_irradiance_under_an_image_matches_quad
   }
   const double mean = sum / kSamples, sigma = std::sqrt((sum2 / kSamples - mean * mean) / kSamples);
   EXPECT_NEAR(mean, exact, 4 * sigma + 1e-3 * exact) << "sigma " << sigma;
-  RecordProperty("irradiance_relative_error", std::to_string((mean - exact) / exact));
+  ::testing::Test::RecordProperty("irradiance_relative_error", std::to_string((mean - exact) / exact));
 }
 
 TEST(EnvironmentLight, a_black_environment_draws_nothing) {
