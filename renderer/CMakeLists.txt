@@ -10,6 +10,7 @@ add_library(durer_renderer STATIC
   sample_loop.cpp
   scene.cpp
   shapes.cpp
+  studio_environment.cpp
   threading.cpp
   embree/embree_intersector.cpp
   naive/naive_intersector.cpp

@@ -20,6 +20,7 @@
 #include "io/scene_error.h"
 #include "renderer/random.h"
 #include "renderer/sampling.h"
+#include "renderer/studio_environment.h"
 #include "tests/test_support.h"
 
 namespace fs = std::filesystem;
@@ -363,6 +364,39 @@ TEST(EnvironmentLight, a_black_environment_draws_nothing) {
   const EnvironmentLight light(e);
   EXPECT_FALSE(light.sample_li(Vec3(0.0f), 0.5f, 0.5f));
   EXPECT_EQ(light.pdf_escaped(Vec3(0, 1, 0)), 0.0f);
+}
+
+// --- The procedural studio environment ---
+
+TEST(StudioEnvironment, the_rotation_for_up_takes_plus_y_to_up) {
+  for (const Vec3& up : {Vec3(0, 0, 1), Vec3(0, 1, 0), Vec3(0, -1, 0), Vec3(1, 0, 0), Vec3(0.3f, -0.5f, 2.0f)}) {
+    const Affine3 r = environment_rotation_for_up(up);
+    EXPECT_NEAR(length(r.vector(Vec3(0, 1, 0)) - normalize(up)), 0.0f, 1e-5f);
+    EXPECT_NEAR(r.determinant(), 1.0f, 1e-5f);
+  }
+}
+
+TEST(StudioEnvironment, is_bright_above_neutral_at_the_horizon_and_dark_below) {
+  const Environment e = studio_environment(Vec3(0, 0, 1), 2.0f, 128);
+  ASSERT_TRUE(e.present());
+  EXPECT_EQ(e.width, 2 * e.height);
+  EXPECT_NEAR(e.radiance(Vec3(0, 0, 1)).x, 2.0f * 1.0f, 0.05f);
+  EXPECT_NEAR(e.radiance(normalize(Vec3(0, 1, 0.001f))).x, 2.0f * 0.6f, 0.15f);
+  EXPECT_NEAR(e.radiance(Vec3(0, 0, -1)).x, 2.0f * 0.15f, 0.05f);
+  // The soft box draws many of the light's samples.
+  const EnvironmentLight light(e);
+  const Vec3 box = e.to_world.vector(environment_uv_to_direction(0.375f, 0.25f));
+  Pcg32 rng(1, 1);
+  int towards_box = 0;
+  for (int i = 0; i < 10000; ++i) {
+    const auto s = light.sample_li(Vec3(0.0f), rng.next_float(), rng.next_float());
+    ASSERT_TRUE(s);
+    towards_box += dot(s->wi, box) > 0.9f;
+  }
+  // The box's cap is 5% of the sphere and holds about a fifth of the light (2,134 of these
+  // 10,000 samples; uniform sampling would put 500 there).
+  EXPECT_GT(towards_box, 1500) << towards_box;
+  ::testing::Test::RecordProperty("towards_box", towards_box);
 }
 
 // --- The scene's lights and the Whitted integrator ---
