@@ -531,6 +531,17 @@ TEST_F(EnvironmentJson, an_exr_is_read_relative_to_the_scene_with_its_rotation) 
   EXPECT_NEAR(up2.z, 1.0f, 1e-6f);
 }
 
+TEST_F(EnvironmentJson, a_radiance_hdr_file_is_read_as_linear_radiance) {
+  std::vector<float> pixels(8 * 4 * 3);
+  for (size_t i = 0; i < pixels.size(); ++i) pixels[i] = 0.25f * float(1 + i % 7);
+  write_image("sky.hdr", 8, 4, 3, pixels);
+  const Scene s = read_json_scene_file(write("scene.json", R"({"environment": {"file": "sky.hdr"}})").string());
+  ASSERT_TRUE(s.environment.has_image());
+  ASSERT_EQ(s.environment.rgb.size(), pixels.size());
+  // RGBE keeps 8 bits of mantissa per channel.
+  for (size_t i = 0; i < pixels.size(); ++i) EXPECT_NEAR(s.environment.rgb[i], pixels[i], 0.01f * pixels[i]) << i;
+}
+
 TEST_F(EnvironmentJson, an_8_bit_png_is_decoded_from_srgb_and_grey_becomes_rgb) {
   write_image("grey.png", 4, 2, 1, std::vector<float>(8, 128.0f / 255.0f));
   const Scene s = read_json_scene_file(write("scene.json", R"({"environment": {"file": "grey.png"}})").string());
