@@ -2,10 +2,12 @@ add_library(durer_shading STATIC
   area_light.cpp
   bsdf.cpp
   bsdfs.cpp
+  environment_light.cpp
   lights.cpp
   material_bsdf.cpp
   microfacet.cpp
   path_integrator.cpp
+  piecewise_constant.cpp
   integrators.cpp
   spectrum.cpp
   whitted_integrator.cpp
