@@ -36,6 +36,8 @@ BasicPathIntegrator<Lanes>::BasicPathIntegrator(const Scene& scene, const Inters
   for (const Material& m : scene.materials) has_holes_ |= m.has_holes();
   light_of_material_.assign(scene.materials.size(), -1);
   const int first_area = int(scene.point_lights.size());
+  for (size_t i = 0; i < lights_.size(); ++i)
+    if (lights_[i]->is_infinite()) environment_ = int(i);
   for (size_t i = 0; i < scene.area_lights.size(); ++i) {
     const AreaLight& a = scene.area_lights[i];
     if (a.shape == AreaLight::Shape::Triangles) {
@@ -179,8 +181,21 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
       break;  // lights are opaque and do not reflect
     }
     if (!hit) {
-      // The background is light arriving from far away, seen by camera and escaping rays.
-      if (scene_.background != Rgb(0.0f)) L += beta * lanes.illuminant(scene_.background);
+      // Light arriving from far away, seen by camera and escaping rays: the environment light
+      // (weighed against its own sampling), else the flat background (reached this way only).
+      const Vec3 w = normalize(ray.direction);
+      if (environment_ >= 0) {
+        const Light& env = *lights_[size_t(environment_)];
+        const Rgb Le = env.escaped(w);
+        if (Le != Rgb(0.0f)) {
+          float weight = 1.0f;
+          if (depth > 0 && !specular_bounce)
+            weight = power_heuristic(bsdf_pdf, light_choice_pdf(environment_) * env.pdf_escaped(w));
+          L += beta * lanes.illuminant(Le) * weight;
+        }
+      } else if (scene_.background != Rgb(0.0f)) {
+        L += beta * lanes.illuminant(scene_.background);
+      }
       break;
     }
     const Material& stored = scene_.materials[hit->material];

@@ -72,6 +72,7 @@ class BasicPathIntegrator final : public Integrator {
   std::vector<std::unique_ptr<Light>> lights_;  // make_lights' order: point lights, then area lights
   std::vector<int> shape_lights_;      // indices of the quad, disk and sphere lights in lights_
   std::vector<int> light_of_material_;  // emissive-triangle light of each material, or -1
+  int environment_ = -1;                // the environment light in lights_, if the scene has one
   bool has_holes_ = false;
 };
 

@@ -264,5 +264,58 @@ TEST(PathIntegrator, glass_and_mirror_spheres_in_a_uniform_environment_return_it
   }
 }
 
+TEST(PathIntegrator, environment_light_is_sampled_with_mis_without_bias) {
+  // A constant environment is a light: next-event estimation and BSDF samples both reach it,
+  // and a convex diffuse object returns rho L exactly; an image with a bright sun likewise
+  // agrees with BSDF sampling alone (the background path, MIS off).
+  for (const bool image : {false, true}) {
+    Scene scene;
+    scene.materials.push_back(lambert(Rgb(0.8f, 0.5f, 0.2f)));
+    scene.spheres.push_back({{0, 0, 0}, 1.0f, 0, false});
+    if (image) {
+      scene.environment.width = 16;
+      scene.environment.height = 8;
+      scene.environment.rgb.assign(16 * 8 * 3, 0.25f);
+      for (int c = 0; c < 3; ++c) scene.environment.rgb[size_t((1 * 16 + 5) * 3 + c)] = 400.0f;  // the sun
+    } else {
+      scene.environment.constant = Rgb(2.0f);
+    }
+    scene.finalize();
+    TracingThreads threads(1);
+    const auto intersector = make_embree_intersector(scene);
+    const PathIntegrator path(scene, *intersector, deep_paths());
+    const Ray ray = ray_from({0.3f, 0.9f, 5}, {0, 0, -1});
+    const Estimate e = estimate(path, ray, 20000);
+    if (!image) {
+      expect_within_errors(e, Rgb(1.6f, 1.0f, 0.4f), 0.02f);
+      continue;
+    }
+    // The same surface point by cosine sampling of the environment directly (no MIS): the
+    // integral of rho/pi L(w) cos over the hemisphere that the sphere does not shadow.
+    Hit hit;
+    ASSERT_TRUE(intersector->intersect(ray, hit));
+    const Frame frame = Frame::from_normal(hit.geometric_normal);
+    Rgb sum(0.0f), sum2(0.0f);
+    Pcg32 rng(7, 7);
+    const int n = 400000;
+    for (int i = 0; i < n; ++i) {
+      const Vec3 w = frame.to_world(sample_cosine_power(rng.next_float(), rng.next_float(), 1.0f));
+      const Rgb v = scene.materials[0].color * scene.environment.radiance(normalize(w));
+      sum += v;
+      sum2 += v * v;
+    }
+    Estimate reference;
+    reference.mean = sum / float(n);
+    for (int c = 0; c < 3; ++c)
+      reference.standard_error[c] = std::sqrt((sum2[c] / n - reference.mean[c] * reference.mean[c]) / (n - 1));
+    for (int c = 0; c < 3; ++c) {
+      const float se = std::sqrt(e.standard_error[c] * e.standard_error[c] +
+                                 reference.standard_error[c] * reference.standard_error[c]);
+      EXPECT_NEAR(e.mean[c], reference.mean[c], 4.0f * se) << c;
+      EXPECT_LT(se, 0.03f * reference.mean[c]) << c;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace durer
