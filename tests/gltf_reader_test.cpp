@@ -23,6 +23,7 @@
 #include "renderer/sample_loop.h"
 #include "renderer/threading.h"
 #include "shading/whitted_integrator.h"
+#include "shading/bsdfs.h"
 #include "tests/test_support.h"
 
 namespace fs = std::filesystem;
@@ -326,6 +327,15 @@ TEST(GltfMaterials, TransmissionWithoutVolumeIsAThinWallTintedByTheBaseColour) {
 
 // alphaMode MASK below the cutoff is a hole for camera and shadow rays alike: the opaque
 // quad behind it renders as if the masked quad were not there.
+// What a grey glTF surface facing +z (base colour 0.8, metallic 0, roughness 1: lit_floor's,
+// and the masked test's back quad) reflects towards unit `wo` of light arriving along unit
+// `wi`, per unit irradiance at normal incidence: glTF's BSDF times cos theta_i (physical
+// units: its diffuse term has the 1/pi).
+double floor_reflects(const Vec3& wo, const Vec3& wi) {
+  const durer::GltfBSDF bsdf(durer::Frame::from_normal(Vec3(0, 0, 1)), durer::Rgb(0.8f), 0.0f, 1.0f, 1.5f);
+  return bsdf.eval(wo, wi).x;
+}
+
 TEST(GltfMaterials, AMaskedSurfaceLetsCameraAndShadowRaysThrough) {
   const std::vector<Vec3> two_quads = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0},
                                        {-3, -3, -1}, {3, -3, -1}, {3, 3, -1}, {-3, 3, -1}};
@@ -349,11 +359,14 @@ TEST(GltfMaterials, AMaskedSurfaceLetsCameraAndShadowRaysThrough) {
   const durer::Rgb through = radiance_along(open, eye, Vec3(0, 0, -1));
   const durer::Rgb red = radiance_along(solid, eye, Vec3(0, 0, -1));
   EXPECT_GT(red.x, 0.1f);
-  EXPECT_NEAR(red.y, 0.0f, 1e-6);  // the red quad
+  // The red quad: red diffuse, and only the white specular of its dielectric base (F0 = 0.04)
+  // in green.
+  EXPECT_LT(red.y, 0.02f * red.x);
   // Through the hole: the grey quad at z = -1 lit by the light at z = 2, E = I cos / r^2.
   const Vec3 p(0.3f, 0.2f, -1), light(0, 0, 2);
   const float r2 = length_squared(light - p), cosine = 3.0f / std::sqrt(r2);
-  EXPECT_NEAR(through.y, 0.8f * 4.0f * cosine / r2, 1e-4);
+  (void)cosine;  // in the BSDF's eval
+  EXPECT_NEAR(through.y, floor_reflects(Vec3(0, 0, 1), normalize(light - p)) * 4.0f / r2, 1e-4);
   EXPECT_NEAR(through.x, through.y, 1e-6);
 }
 
@@ -372,7 +385,8 @@ Scene lit_floor(const json& light, const json& translation, const json& rotation
 }
 
 // Spot lights follow KHR_lights_punctual's profile: full inside the inner cone, the squared
-// linear ramp in cos between the cones, nothing outside; E = I cos / r^2 as for points.
+// linear ramp in cos between the cones, nothing outside; E = I cos / r^2 as for points
+// (candela: the intensity is in W/sr).
 TEST(GltfLights, SpotLightConeFollowsTheExtensionsProfile) {
   const double inner = 0.2, outer = 0.4, intensity = 10;
   const Scene scene = lit_floor({{"type", "spot"}, {"intensity", intensity},
@@ -385,11 +399,13 @@ TEST(GltfLights, SpotLightConeFollowsTheExtensionsProfile) {
     const double r2 = 4 + double(x) * x, cosine = 2 / std::sqrt(r2);
     double profile = std::clamp((std::cos(angle) - std::cos(outer)) / (std::cos(inner) - std::cos(outer)), 0.0, 1.0);
     profile *= profile;
-    EXPECT_NEAR(l.x, 0.8 * intensity * cosine / r2 * profile, 1e-4) << angle;
+    (void)cosine;  // in the BSDF's eval
+    const Vec3 to_light = normalize(Vec3(-x, 0, 2));
+    EXPECT_NEAR(l.x, floor_reflects(Vec3(0, 0, 1), to_light) * intensity / r2 * profile, 1e-4) << angle;
   }
 }
 
-// A directional light gives E = I cos(theta) everywhere, however far the point.
+// A directional light gives E = I cos(theta) everywhere, however far the point (lux).
 TEST(GltfLights, DirectionalLightHasNoFallOff) {
   // The node turned 45 degrees about +x: its -z, the light's direction, becomes
   // (0, sin 45, -cos 45), so cos(theta) on the floor is sqrt(1/2).
@@ -399,7 +415,7 @@ TEST(GltfLights, DirectionalLightHasNoFallOff) {
   EXPECT_TRUE(scene.point_lights[0].directional);
   for (float x : {0.0f, 7.0f}) {
     const durer::Rgb l = radiance_along(scene, Vec3(x, -2, 1), Vec3(0, 0, -1));
-    EXPECT_NEAR(l.x, 0.8 * 3 * std::sqrt(0.5), 1e-4) << x;
+    EXPECT_NEAR(l.x, floor_reflects(Vec3(0, 0, 1), Vec3(0, -std::sqrt(0.5f), std::sqrt(0.5f))) * 3, 1e-4) << x;
   }
 }
 
@@ -424,10 +440,12 @@ TEST(GltfLights, EmissiveTrianglesAreSampledAsOneAreaLight) {
   ASSERT_TRUE(durer::sample_area_light(light, Vec3(0, 0, 0), 0.3f, 0.6f, sample));
   EXPECT_NEAR(sample.point.z, 3.0f, 1e-6);
   EXPECT_FALSE(durer::sample_area_light(light, Vec3(0, 0, 5), 0.3f, 0.6f, sample));  // its back
-  // Looking up at it from below: its radiance (plus nothing, it is black).
+  // Looking up at it from below: its radiance, plus the default rig's light in its black
+  // base's dielectric specular (F0 = 0.04), under 0.1% of it.
   const durer::Rgb seen = radiance_along(scene, Vec3(0.2f, 0.1f, 0), Vec3(0, 0, 1));
-  EXPECT_NEAR(seen.x, 4.0f, 1e-5);
-  EXPECT_NEAR(seen.z, 1.0f, 1e-5);
+  EXPECT_NEAR(seen.x, 4.0f, 0.01f);
+  EXPECT_NEAR(seen.z, 1.0f, 0.01f);
+  EXPECT_GE(seen.z, 1.0f);
 }
 
 // Every sample model in ../shared/gltf loads and renders at 64x64 with finite samples only.

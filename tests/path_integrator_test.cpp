@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "renderer/camera.h"
+#include "renderer/dispersion.h"
 #include "renderer/embree/embree_intersector.h"
 #include "renderer/sampling.h"
 #include "renderer/threading.h"
@@ -313,6 +314,38 @@ TEST(PathIntegrator, environment_light_is_sampled_with_mis_without_bias) {
                                  reference.standard_error[c] * reference.standard_error[c]);
       EXPECT_NEAR(e.mean[c], reference.mean[c], 4.0f * se) << c;
       EXPECT_LT(se, 0.03f * reference.mean[c]) << c;
+    }
+  }
+}
+
+TEST(PathIntegrator, dispersive_glass_at_sampled_wavelengths_returns_a_uniform_environment) {
+  // The spectral furnace: a dispersive SF11 sphere (each wavelength refracts its own way, and
+  // the hero's companions end at the first crossing) in a uniform white environment still
+  // returns it, and the same scene without dispersion renders the same at sampled wavelengths.
+  for (const bool dispersive : {true, false}) {
+    Scene scene;
+    Material glass;
+    glass.model = MaterialModel::Dielectric;
+    glass.kd = 0;
+    glass.transmittance = 1;
+    glass.ior = 1.78f;
+    if (dispersive) {
+      ASSERT_TRUE(builtin_sellmeier("SF11", glass.dispersion));
+      glass.ior = float(glass.dispersion.ior(kLineD, glass.ior));
+    }
+    scene.materials.push_back(glass);
+    scene.spheres.push_back({{0, 0, 0}, 1.0f, 0, false});
+    scene.background = Rgb(1.0f);
+    scene.finalize();
+    ASSERT_EQ(scene.materials[0].is_dispersive(), dispersive);
+    TracingThreads threads(1);
+    const auto intersector = make_embree_intersector(scene);
+    const SpectralPathIntegrator path(scene, *intersector, deep_paths());
+    const Estimate e = estimate(path, ray_from({0.4f, 0.2f, 5}, {0, 0, -1}), 40000);
+    // White through the observer and back is white within the upsampling's round trip.
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(e.mean[c], 1.0f, 4.0f * e.standard_error[c] + 0.01f) << c << (dispersive ? " dispersive" : "");
+      EXPECT_LT(e.standard_error[c], 0.02f) << c;
     }
   }
 }
