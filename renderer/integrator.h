@@ -54,7 +54,7 @@ class Integrator {
   // radiance(), recording every ray the sample spawns into `tree` (its root the camera ray),
   // for `durer trace`. The same random stream is drawn, so the value is radiance()'s.
   virtual Rgb radiance_with_tree(const Ray& camera_ray, SampleContext& context, RayTreeNode& tree) const {
-    throw std::logic_error("this integrator does not record ray trees");
+    throw std::logic_error("this integrator does not record ray trees (durer trace follows --integrator whitted)");
   }
 };
 
