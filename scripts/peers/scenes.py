@@ -45,6 +45,9 @@ GOLD_ETA = [0.143119, 0.374957, 1.44248]
 GOLD_K = [3.98316, 2.38572, 1.60322]
 
 
+REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+
+
 @dataclass
 class Camera:
     origin: list
@@ -95,6 +98,10 @@ class PeerScene:
     height: int = 128
     description: str = ""
     extra: dict = field(default_factory=dict)
+    # An equirectangular environment: the image (relative to the repository), its intensity,
+    # and a rotation about +X in degrees (Mitsuba's envmap and durer's share the mapping).
+    environment_file: str = ""
+    environment_rotation_x: float = 0.0
 
 
 def _sub(a, b):
@@ -221,7 +228,36 @@ def rough_materials():
     )
 
 
-SCENES = {s.name: s for s in (cornell_direct(), cornell_direct_path(), cornell_gi(), rough_materials())}
+def environment_objects():
+    materials = {
+        "floor": {"type": "diffuse", "reflectance": [0.5, 0.5, 0.5]},
+        "clay": {"type": "diffuse", "reflectance": [0.8, 0.5, 0.3]},
+        "gold_020": {"type": "conductor", "alpha": 0.2, "eta": GOLD_ETA, "k": GOLD_K},
+        "glass_030": {"type": "dielectric", "ior": 1.5, "alpha": 0.3},
+    }
+    radius = 0.45
+    names = ["clay", "gold_020", "glass_030"]
+    return PeerScene(
+        name="environment_objects",
+        description="a diffuse, a rough gold and a rough glass sphere on a diffuse floor, lit only by the "
+        "procedural sky with its sun (assets/environments/sky_sun.exr), seen behind them",
+        camera=Camera(origin=[0, -5, 1.6], target=[0, 0, 0.5], up=[0, 0, 1], fov=36),
+        materials=materials,
+        quads=[Quad([-3, -3, 0], [6, 0, 0], [0, 6, 0], "floor", "floor")],
+        spheres=[Sphere([-1.2 + i * 1.2, 0, radius], radius, n) for i, n in enumerate(names)],
+        lights=[],
+        integrator="path",
+        max_depth=16,
+        emitters_visible=True,
+        width=192,
+        height=128,
+        environment_file="assets/environments/sky_sun.exr",
+        environment_rotation_x=90.0,
+    )
+
+
+SCENES = {s.name: s for s in (cornell_direct(), cornell_direct_path(), cornell_gi(), rough_materials(),
+                              environment_objects())}
 
 
 def scene(name):
@@ -247,6 +283,10 @@ def _durer_document(s, materials):
         ],
         "shapes": [],
     }
+    if s.environment_file:
+        doc["environment"] = {"file": os.path.relpath(os.path.join(REPO, s.environment_file), os.path.join(REPO, "tests", "data", "peers")),
+                              "intensity": 1,
+                              "rotation": {"axis": [1, 0, 0], "angle": s.environment_rotation_x}}
     if s.integrator == "path":
         # durer's max_depth counts bounces (pbrt-v4's meaning), Mitsuba's path vertices: one less.
         doc["render"]["integrator"] = "path"
@@ -345,6 +385,9 @@ def mitsuba_scene(s, spp=4096, width=None, height=None, seed=0):
     for i, sp in enumerate(s.spheres):
         d[f"sphere_{i}"] = {"type": "sphere", "center": sp.center, "radius": sp.radius,
                             "bsdf": {"type": "ref", "id": "bsdf_" + sp.material}}
+    if s.environment_file:
+        d["environment"] = {"type": "envmap", "filename": os.path.join(REPO, s.environment_file),
+                            "to_world": mi.ScalarTransform4f().rotate([1, 0, 0], s.environment_rotation_x)}
     for i, l in enumerate(s.lights):
         d[f"light_{i}"] = {"type": "rectangle", "to_world": _rectangle_to_world(mi, l.corner, l.edge_u, l.edge_v),
                            "bsdf": {"type": "diffuse", "reflectance": _rgb([0, 0, 0])},
