@@ -87,5 +87,11 @@ TEST(PeerReference, rough_conductors_and_dielectrics_match_mitsuba_within_half_a
   expect_matches_mitsuba("rough_materials", 64, false);
 }
 
+TEST(PeerReference, objects_under_an_environment_map_match_mitsuba_within_half_a_percent) {
+  // Not within noise: the sky seen directly differs pixel by pixel, since durer looks the
+  // environment up by nearest texel and Mitsuba interpolates bilinearly.
+  expect_matches_mitsuba("environment_objects", 64, false);
+}
+
 }  // namespace
 }  // namespace durer
