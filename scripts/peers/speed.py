@@ -26,7 +26,15 @@ The ratio durer / Mitsuba at equal RMSE interpolates log(time) linearly in log(R
 each renderer's ladder points (median times, median RMSE), at every ladder RMSE of either
 renderer inside both curves' range.
 
-Writes OUT.json and OUT.png (RMSE against time, log-log).
+The reference has noise of its own: sqrt(mean(SCENE_mitsuba_variance.exr)), the RMSE of the
+reference's mean around its expectation, is a floor under every measured RMSE. The report gives
+it, and the RMSE with it taken out, sqrt(RMSE^2 - floor^2), beside the measured one (measured
+RMSE^2 = the render's own MSE + the reference's, the two being independent).
+
+Writes OUT.json, OUT.png (RMSE against time, log-log) and OUT.md (tables).
+
+  .peers/venv/bin/python scripts/peers/speed.py --report OUT.json
+rewrites OUT.png and OUT.md (and the JSON's ratio tables) from a measurement's JSON, measuring nothing.
 """
 
 import argparse
@@ -173,22 +181,13 @@ def measure(durer, name, spps, rounds, threads, mi, dr, work):
                 row["first_render_wall_s"] = first[n]["wall_s"]
                 row["first_render_cpu_s"] = first[n]["cpu_s"]
             summary.append(row)
-    curve = {who: [(r["median_wall_s"], r["median_rmse"]) for r in summary if r["renderer"] == who]
-             for who in ("durer", "mitsuba")}
-    durer_render = [(r["median_printed_render_s"], r["median_rmse"]) for r in summary if r["renderer"] == "durer"]
-    durer_cpu = [(r["median_cpu_s"], r["median_rmse"]) for r in summary if r["renderer"] == "durer"]
-    mitsuba_cpu = [(r["median_cpu_s"], r["median_rmse"]) for r in summary if r["renderer"] == "mitsuba"]
     return {
         "scene": name, "width": width, "height": height,
         "reference": os.path.relpath(ref_path, REPO), "reference_spp": compare.REFERENCE_SPP,
         "durer_command": " ".join(durer_command(durer, s, "SPP", width, height, threads, "OUT.exr")),
         "mitsuba_scene_load_s": load_s,
         "summary": summary, "raw": raw,
-        "ratio_at_equal_rmse": {
-            "durer_process_wall_over_mitsuba_render_wall": ratios(curve["durer"], curve["mitsuba"]),
-            "durer_printed_render_over_mitsuba_render_wall": ratios(durer_render, curve["mitsuba"]),
-            "durer_process_cpu_over_mitsuba_render_cpu": ratios(durer_cpu, mitsuba_cpu),
-        },
+        "ratio_at_equal_rmse": ratio_tables(summary),
     }
 
 
@@ -209,6 +208,9 @@ def chart(results, path):
         rows = [r for r in res["summary"] if r["renderer"] == "durer"]
         ax.loglog([r["median_printed_render_s"] for r in rows], [r["median_rmse"] for r in rows], "o:",
                   color="C0", alpha=0.5, label="durer path (render time it prints)")
+        floor = reference_floor(res)
+        if floor:
+            ax.axhline(floor, color="grey", ls="--", lw=0.8, label="reference's own noise (RMSE floor)")
         ax.set_xlabel("median wall time, s (2 threads)")
         ax.set_ylabel("RMSE against Mitsuba 4096 spp")
         ax.set_title(f"{res['scene']} {res['width']}x{res['height']}, spp labelled")
@@ -218,7 +220,125 @@ def chart(results, path):
     fig.savefig(path, dpi=110)
 
 
+def reference_floor(res):
+    import numpy as np
+    path = os.path.join(REPO, os.path.splitext(res["reference"])[0] + "_variance.exr")
+    if not os.path.exists(path):
+        return None
+    return float(np.sqrt(np.mean(compare.read_exr(path))))
+
+
+def ratio_tables(summary):
+    def curve(who, key):
+        return [(r[key], r["median_rmse"]) for r in summary if r["renderer"] == who]
+    return {
+        "durer_process_wall_over_mitsuba_render_wall": ratios(curve("durer", "median_wall_s"), curve("mitsuba", "median_wall_s")),
+        "durer_printed_render_over_mitsuba_render_wall": ratios(curve("durer", "median_printed_render_s"),
+                                                                curve("mitsuba", "median_wall_s")),
+        "durer_process_cpu_over_mitsuba_render_cpu": ratios(curve("durer", "median_cpu_s"), curve("mitsuba", "median_cpu_s")),
+        "durer_printed_cpu_over_mitsuba_render_cpu": ratios(curve("durer", "median_printed_cpu_s"),
+                                                            curve("mitsuba", "median_cpu_s")),
+    }
+
+
+def markdown(doc, path, base):
+    m, v = doc["machine"], doc["versions"]
+    lines = [
+        "# Speed at equal error: durer path against Mitsuba 3 (issue 18)", "",
+        f"Measured {doc['started_utc']} to {doc['finished_utc']} (UTC) by", "",
+        "```", doc["command"], "```", "",
+        f"Machine: {m['cpus']} cores ({m['cpu']}), shared with other jobs while this ran; load average "
+        f"(1, 5, 15 min, /proc/loadavg) {' '.join(map(str, m['loadavg_start']))} at the start, "
+        f"{' '.join(map(str, m['loadavg_end']))} at the end. Both renderers on {doc['threads']} threads "
+        f"(durer `--threads {doc['threads']}`; Dr.Jit `set_thread_count({doc['threads']})`, thread_count() "
+        f"{v['drjit_threads']}).",
+        f"Versions: {v['durer']}; Mitsuba {v['mitsuba']}, Dr.Jit {v['drjit']}, `{v['variant']}`; Python {v['python']}.",
+        f"{doc['rounds']} rounds; each renders every renderer at every spp once, the renderers' order "
+        "alternating; the tables give medians over the rounds.", "",
+        "How each is timed:",
+        "- durer: the whole `durer render` process (wall, and its CPU time from the kernel's child "
+        "rusage), which includes start-up, scene load and writing the EXR; beside it the render time "
+        "durer prints (one decimal) and its CPU time. Seed 0 every round, so its RMSE is the same each round.",
+        "- Mitsuba: `mi.render` in one Python process that loaded the scene once, until the image is "
+        "evaluated (`dr.eval`, `dr.sync_thread`), after a warm-up render at the same spp (JIT compile "
+        "excluded); the warm-up's time is the first-render column. Dr.Jit's on-disk kernel cache "
+        "(~/.drjit) was warm from earlier runs, so the first render mostly loads kernels rather than "
+        "compiling them. Seed 100 + round (the reference used seeds 0 to 15), so its RMSE varies by round: "
+        "the table gives the median and the range.",
+        "",
+        "Deviation from issue 18: the images are at the committed references' size (128 x 128, "
+        "rough_materials 256 x 128), not 512 x 512: the references are 4096 spp at that size, and a "
+        "512 x 512 4096-spp reference takes too long on 2 shared cores. Cycles is not in this run.", "",
+        "RMSE is over every pixel and channel, against tests/data/peers/SCENE_mitsuba.exr (4096 spp). "
+        "The reference's own noise, sqrt(mean of its variance image), is a floor under every RMSE; "
+        "'RMSE without ref. noise' is sqrt(RMSE^2 - floor^2).",
+    ]
+    if max(m["loadavg_start"][0], m["loadavg_end"][0]) > m["cpus"]:
+        lines += ["", "The load average exceeded the core count: the renderers shared the cores with other "
+                  "jobs (see each scene's cores-in-use line), so the CPU-time ratios are the steadier "
+                  "comparison; the wall times are of this machine in this state."]
+    for res in doc["results"]:
+        floor = reference_floor(res)
+        lines += ["", f"## {res['scene']}, {res['width']} x {res['height']}", "",
+                  f"durer: `{res['durer_command']}`; Mitsuba scene load (`mi.load_dict`) "
+                  f"{res['mitsuba_scene_load_s']:.3f} s, not in the times.",
+                  (f"Reference noise floor: RMSE {floor:.5f}." if floor else "No reference variance image."), "",
+                  "| renderer | spp | median wall s | median CPU s | durer printed render s (CPU s) | "
+                  "Mitsuba first render wall s (CPU s) | RMSE (median; min-max) | RMSE without ref. noise |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for r in res["summary"]:
+            e = r["median_rmse"]
+            clean = math.sqrt(max(e * e - floor * floor, 0.0)) if floor else float("nan")
+            printed = (f"{r['median_printed_render_s']:.1f} ({r['median_printed_cpu_s']:.3f})"
+                       if r["renderer"] == "durer" else "")
+            first = (f"{r['first_render_wall_s']:.3f} ({r['first_render_cpu_s']:.3f})"
+                     if r["renderer"] == "mitsuba" else "")
+            spread = f"; {r['rmse_min']:.5f}-{r['rmse_max']:.5f}" if r["rmse_min"] != r["rmse_max"] else ""
+            lines.append(f"| {r['renderer']} | {r['spp']} | {r['median_wall_s']:.3f} | {r['median_cpu_s']:.3f} | "
+                         f"{printed} | {first} | {e:.5f}{spread} | {clean:.5f} |")
+        lines += ["", "Ratio durer time / Mitsuba time at equal RMSE (log-log interpolation between ladder "
+                  "points, medians; > 1: durer slower; in brackets the two interpolated times):", "",
+                  "| RMSE | durer process wall / Mitsuba render wall | durer printed render / Mitsuba render wall "
+                  "| durer process CPU / Mitsuba render CPU | durer printed CPU / Mitsuba render CPU |",
+                  "|---|---|---|---|---|"]
+        tables = ratio_tables(res["summary"])
+        levels = sorted({x["rmse"] for rows in tables.values() for x in rows}, reverse=True)
+        for e in levels:
+            cells = []
+            for rows in tables.values():
+                hit = [x for x in rows if x["rmse"] == e]
+                cells.append(f"{hit[0]['ratio']:.2f} ({hit[0]['durer_s']:.2f} s / {hit[0]['mitsuba_s']:.2f} s)"
+                             if hit else "")
+            lines.append(f"| {e:.5f} | " + " | ".join(cells) + " |")
+        use = {who: statistics.median(r["median_cpu_s"] / r["median_wall_s"] for r in res["summary"]
+                                      if r["renderer"] == who and r["median_wall_s"] > 1)
+               for who in ("durer", "mitsuba")
+               if any(r["renderer"] == who and r["median_wall_s"] > 1 for r in res["summary"])}
+        lines += ["", "Cores in use (median CPU time / wall time over the renders longer than 1 s): " +
+                  ", ".join(f"{who} {u:.2f}" for who, u in use.items()) + "."]
+    lines += ["", f"Data: `{base}.json` (every measurement of every round); chart: `{base}.png`.",
+              f"![RMSE against time]({base}.png)", ""]
+    with open(path, "w") as f:
+        f.write("\n".join(lines))
+
+
+def report(json_path):
+    with open(json_path) as f:
+        doc = json.load(f)
+    out = os.path.splitext(json_path)[0]
+    for res in doc["results"]:  # derived from the medians: recomputed, so that an older JSON gets every table
+        res["ratio_at_equal_rmse"] = ratio_tables(res["summary"])
+    with open(json_path, "w") as f:
+        json.dump(doc, f, indent=1)
+        f.write("\n")
+    chart(doc["results"], out + ".png")
+    markdown(doc, out + ".md", os.path.basename(out))
+    print(f"wrote {out}.png, {out}.md")
+
+
 def main():
+    if len(sys.argv) == 3 and sys.argv[1] == "--report":
+        return report(sys.argv[2])
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("durer")
     ap.add_argument("scenes", nargs="*", default=["cornell_gi"])
@@ -255,6 +375,7 @@ def main():
         json.dump(doc, f, indent=1)
         f.write("\n")
     chart(results, args.out + ".png")
+    markdown(doc, args.out + ".md", os.path.basename(args.out))
     print(f"load average start {load_start}, end {load_end}")
     for res in results:
         print(f"\n{res['scene']} {res['width']}x{res['height']}")
@@ -264,7 +385,7 @@ def main():
                   f"{r['median_rmse']:9.5f}")
         for k, rows in res["ratio_at_equal_rmse"].items():
             print(f"  {k}: " + ", ".join(f"RMSE {x['rmse']:.4f}: {x['ratio']:.2f}" for x in rows))
-    print(f"\nwrote {args.out}.json, {args.out}.png")
+    print(f"\nwrote {args.out}.json, {args.out}.png, {args.out}.md")
 
 
 if __name__ == "__main__":
