@@ -195,29 +195,31 @@ def chart(results, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, len(results), figsize=(6 * len(results), 4.5), squeeze=False)
-    for ax, res in zip(axes[0], results):
-        for who, style, label in (("durer", "o-", "durer path (process wall)"),
-                                  ("mitsuba", "s-", "Mitsuba 3 llvm_ad_rgb (mi.render wall, warm)")):
-            rows = [r for r in res["summary"] if r["renderer"] == who]
-            ts, es = [r["median_wall_s"] for r in rows], [r["median_rmse"] for r in rows]
-            ax.loglog(ts, es, style, label=label)
-            for r in rows:
-                ax.annotate(f"{r['spp']}", (r["median_wall_s"], r["median_rmse"]), textcoords="offset points",
-                            xytext=(4, 4), fontsize=7)
-        rows = [r for r in res["summary"] if r["renderer"] == "durer"]
-        ax.loglog([r["median_printed_render_s"] for r in rows], [r["median_rmse"] for r in rows], "o:",
-                  color="C0", alpha=0.5, label="durer path (render time it prints)")
+    fig, axes = plt.subplots(2, len(results), figsize=(6 * len(results), 9), squeeze=False)
+    for col, res in enumerate(results):
         floor = reference_floor(res)
-        if floor:
-            ax.axhline(floor, color="grey", ls="--", lw=0.8, label="reference's own noise (RMSE floor)")
-        ax.set_xlabel("median wall time, s (2 threads)")
-        ax.set_ylabel("RMSE against Mitsuba 4096 spp")
-        ax.set_title(f"{res['scene']} {res['width']}x{res['height']}, spp labelled")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7)
+        for row, (kind, durer_own) in enumerate((("wall", "median_printed_render_s"), ("CPU", "median_printed_cpu_s"))):
+            ax = axes[row][col]
+            key = "median_wall_s" if kind == "wall" else "median_cpu_s"
+            for who, style, label in (("durer", "o-", f"durer path (process {kind})"),
+                                      ("mitsuba", "s-", f"Mitsuba 3 llvm_ad_rgb (mi.render {kind}, warm)")):
+                rows = [r for r in res["summary"] if r["renderer"] == who]
+                ax.loglog([r[key] for r in rows], [r["median_rmse"] for r in rows], style, label=label)
+                for r in rows:
+                    ax.annotate(f"{r['spp']}", (r[key], r["median_rmse"]), textcoords="offset points",
+                                xytext=(4, 4), fontsize=7)
+            rows = [r for r in res["summary"] if r["renderer"] == "durer"]
+            ax.loglog([r[durer_own] for r in rows], [r["median_rmse"] for r in rows], "o:",
+                      color="C0", alpha=0.5, label=f"durer path (render {kind} it prints)")
+            if floor:
+                ax.axhline(floor, color="grey", ls="--", lw=0.8, label="reference's own noise (RMSE floor)")
+            ax.set_xlabel(f"median {kind} time, s (2 threads, shared machine)")
+            ax.set_ylabel("RMSE against Mitsuba 4096 spp")
+            ax.set_title(f"{res['scene']} {res['width']}x{res['height']}, {kind} time; spp labelled")
+            ax.grid(True, which="both", alpha=0.3)
+            ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=100)
 
 
 def reference_floor(res):
