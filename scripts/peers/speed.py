@@ -282,7 +282,7 @@ def markdown(doc, path, base):
     for res in doc["results"]:
         floor = reference_floor(res)
         lines += ["", f"## {res['scene']}, {res['width']} x {res['height']}", "",
-                  f"durer: `{res['durer_command']}`; Mitsuba scene load (`mi.load_dict`) "
+                  f"durer: `{res['durer_command'].replace(REPO + os.sep, '')}`; Mitsuba scene load (`mi.load_dict`) "
                   f"{res['mitsuba_scene_load_s']:.3f} s, not in the times.",
                   (f"Reference noise floor: RMSE {floor:.5f}." if floor else "No reference variance image."), "",
                   "| renderer | spp | median wall s | median CPU s | durer printed render s (CPU s) | "
