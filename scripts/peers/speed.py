@@ -59,6 +59,7 @@ import compare  # noqa: E402  (read_exr)
 import render_mitsuba  # noqa: E402  (import_mitsuba, VARIANT)
 import scenes  # noqa: E402
 
+DURER_ENV = None  # durer's environment: this process's, before --warm-kernel-cache's HOME change
 DURER_TIME = re.compile(r"([0-9.]+) s \(CPU ([0-9.]+) s\)")
 
 
@@ -83,7 +84,7 @@ def run_durer(durer, s, spp, width, height, threads, ref, work):
     out = os.path.join(work, f"{s.name}_durer_{spp}.exr")
     cmd = durer_command(durer, s, spp, width, height, threads, out)
     start = time.monotonic()
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=DURER_ENV)
     stdout, stderr = p.communicate()
     wall = time.monotonic() - start
     # communicate() has reaped the child; its CPU time is in RUSAGE_CHILDREN. Take the
@@ -263,9 +264,12 @@ def markdown(doc, path, base):
         "durer prints (one decimal) and its CPU time. Seed 0 every round, so its RMSE is the same each round.",
         "- Mitsuba: `mi.render` in one Python process that loaded the scene once, until the image is "
         "evaluated (`dr.eval`, `dr.sync_thread`), after a warm-up render at the same spp (JIT compile "
-        "excluded); the warm-up's time is the first-render column. Dr.Jit's on-disk kernel cache "
-        "(~/.drjit) was warm from earlier runs, so the first render mostly loads kernels rather than "
-        "compiling them. Seed 100 + round (the reference used seeds 0 to 15), so its RMSE varies by round: "
+        "excluded); the warm-up's time is the first-render column. " + (
+            "Dr.Jit's on-disk kernel cache (~/.drjit) was warm from earlier runs, so the first render "
+            "mostly loads kernels rather than compiling them. " if doc.get("drjit_kernel_cache", "warm").startswith("warm")
+            else "Dr.Jit's on-disk kernel cache was empty (HOME an empty folder), so the first render of the "
+            "process (the first scene's lowest spp) compiles the kernels; a later first render at another spp "
+            "or scene compiles only what differs. ") + "Seed 100 + round (the reference used seeds 0 to 15), so its RMSE varies by round: "
         "the table gives the median and the range.",
         "",
         "Deviation from issue 18: the images are at the committed references' size (128 x 128, "
@@ -348,7 +352,15 @@ def main():
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", default=os.path.join(REPO, "docs", "measurements", "peer_speed"))
+    ap.add_argument("--warm-kernel-cache", action="store_true",
+                    help="keep Dr.Jit's on-disk kernel cache ($HOME/.drjit); by default Mitsuba runs with HOME "
+                         "set to an empty folder, so that its first render compiles its kernels")
     args = ap.parse_args()
+
+    global DURER_ENV
+    DURER_ENV = dict(os.environ)
+    if not args.warm_kernel_cache:
+        os.environ["HOME"] = tempfile.mkdtemp(prefix="durer-speed-home-")
 
     load_start = loadavg()
     started = datetime.datetime.now(datetime.timezone.utc)
@@ -367,6 +379,7 @@ def main():
         "machine": {"cpus": os.cpu_count(), "cpu": platform.processor() or platform.machine(),
                     "loadavg_start": load_start, "loadavg_end": load_end, "shared": True},
         "threads": args.threads, "rounds": args.rounds, "spp": args.spp,
+        "drjit_kernel_cache": "warm ($HOME/.drjit)" if args.warm_kernel_cache else "cold (HOME an empty folder)",
         "versions": {"mitsuba": mi.__version__, "drjit": dr.__version__, "variant": render_mitsuba.VARIANT,
                      "drjit_threads": dr.thread_count(),
                      "durer": (version.stdout + version.stderr).strip() or None, "python": platform.python_version()},
