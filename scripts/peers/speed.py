@@ -12,13 +12,14 @@ every spp once; the renderers' order alternates from round to round. Reported pe
 spp): the median over the rounds of the wall time and of the CPU time, and the RMSE against
 the reference (over every pixel and channel).
 
-  durer    a whole `durer render` process per measurement (wall, and the child's CPU time from
-           wait4), plus the render time and CPU time durer prints ("... 0.2 s (CPU 0.150 s)").
+  durer    a whole `durer render` process per measurement (wall, and the child's CPU time,
+           RUSAGE_CHILDREN), plus the render time and CPU time durer prints ("... 0.2 s (CPU 0.150 s)").
            Seed 0 every round, so its RMSE is the same every round.
   Mitsuba  one process (this one) holds the loaded scene; at each spp a warm-up render (its
            JIT compile included: reported separately as the first render) precedes the timed
            renders, which time mi.render until its image is evaluated (dr.eval, dr.sync_thread);
-           CPU time is this process's. Seed 100 + round for the timed render, 200 + spp for the
+           CPU time is this process's. Dr.Jit's kernel cache starts empty (HOME an empty folder)
+           unless --warm-kernel-cache. Seed 100 + round for the timed render, 200 + spp for the
            warm-up: never the reference's seeds 0..15 (its 16 passes), whose samples the
            reference already holds.
 
@@ -87,8 +88,7 @@ def run_durer(durer, s, spp, width, height, threads, ref, work):
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=DURER_ENV)
     stdout, stderr = p.communicate()
     wall = time.monotonic() - start
-    # communicate() has reaped the child; its CPU time is in RUSAGE_CHILDREN. Take the
-    # difference around the call instead of wait4 on an already reaped process.
+    # communicate() has reaped the child: timed_child takes its CPU time from RUSAGE_CHILDREN.
     if p.returncode != 0:
         raise SystemExit(f"speed: durer exited {p.returncode}: {stdout}{stderr}")
     m = DURER_TIME.search(stdout + stderr)
