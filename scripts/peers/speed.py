@@ -277,7 +277,8 @@ def markdown(doc, path, base):
         "512 x 512 4096-spp reference takes too long on 2 shared cores. Cycles is not in this run.", "",
         "RMSE is over every pixel and channel, against tests/data/peers/SCENE_mitsuba.exr (4096 spp). "
         "The reference's own noise, sqrt(mean of its variance image), is a floor under every RMSE; "
-        "'RMSE without ref. noise' is sqrt(RMSE^2 - floor^2).",
+        "'RMSE without ref. noise' is sqrt(RMSE^2 - floor^2). durer's RMSE is of one seed; Mitsuba's "
+        "spread over its seeds (min-max) shows how far one seed's RMSE may be from the median.",
     ]
     if max(m["loadavg_start"][0], m["loadavg_end"][0]) > m["cpus"]:
         lines += ["", "The load average exceeded the core count: the renderers shared the cores with other "
