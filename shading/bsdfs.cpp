@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <complex>
 
 #include "renderer/sampling.h"
 #include "shading/optics.h"
@@ -80,15 +79,22 @@ Vec3 cosine_hemisphere(float u1, float u2) {
 
 float fresnel_conductor(float cos_i, float eta, float k) {
   cos_i = clamp01(cos_i);
-  const std::complex<float> n(eta, k);
-  if (std::norm(n) == 0) return 1.0f;
-  const float sin2_i = 1.0f - cos_i * cos_i;
-  // Snell's law with a complex index gives a complex cos theta_t; the Fresnel amplitudes keep
-  // their dielectric form (Born & Wolf §14.2).
-  const std::complex<float> cos_t = std::sqrt(1.0f - sin2_i / (n * n));
-  const std::complex<float> r_p = (n * cos_i - cos_t) / (n * cos_i + cos_t);
-  const std::complex<float> r_s = (cos_i - n * cos_t) / (cos_i + n * cos_t);
-  const float r = 0.5f * (std::norm(r_p) + std::norm(r_s));
+  if (eta * eta + k * k == 0) return 1.0f;
+  // The exact reflectance of unpolarised light at a conductor of complex index eta + i k,
+  // seen from a medium of index 1 (Born & Wolf §14.2), in real arithmetic: with
+  // a² + b² = sqrt((eta² − k² − sin²)² + 4 eta² k²) and a = sqrt((a² + b² + eta² − k² − sin²) / 2),
+  // Rs = (a² + b² − 2a cos + cos²) / (a² + b² + 2a cos + cos²) and
+  // Rp = Rs (cos² (a² + b²) − 2a cos sin² + sin⁴) / (cos² (a² + b²) + 2a cos sin² + sin⁴).
+  // (std::complex's division, through libgcc's __divsc3, cost 5% of a render of metals.)
+  const float cos2 = cos_i * cos_i, sin2 = 1.0f - cos2;
+  const float t0 = eta * eta - k * k - sin2;
+  const float a2b2 = std::sqrt(std::max(0.0f, t0 * t0 + 4.0f * eta * eta * k * k));
+  const float a = std::sqrt(std::max(0.0f, 0.5f * (a2b2 + t0)));
+  const float t1 = a2b2 + cos2, t2 = 2.0f * a * cos_i;
+  const float rs = (t1 - t2) / (t1 + t2);
+  const float t3 = cos2 * a2b2 + sin2 * sin2, t4 = t2 * sin2;
+  const float rp = rs * (t3 - t4) / (t3 + t4);
+  const float r = 0.5f * (rs + rp);
   return std::isfinite(r) ? clamp01(r) : 1.0f;
 }
 

@@ -43,7 +43,14 @@ BasicPathIntegrator<Lanes>::BasicPathIntegrator(const Scene& scene, const Inters
     if (a.shape == AreaLight::Shape::Triangles) {
       if (a.material < light_of_material_.size()) light_of_material_[a.material] = first_area + int(i);
     } else {
-      shape_lights_.push_back(first_area + int(i));
+      ShapeLight shape{first_area + int(i), a.shape, a.center, a.normal, Vec3(0.0f), Vec3(0.0f), a.radius * a.radius};
+      if (a.shape == AreaLight::Shape::Quad) {
+        shape.normal = normalize(cross(a.edge_u, a.edge_v));
+        const Vec3 cu = cross(a.edge_v, shape.normal), cv = cross(shape.normal, a.edge_u);
+        shape.to_u = cu / dot(a.edge_u, cu);
+        shape.to_v = cv / dot(a.edge_v, cv);
+      }
+      shape_lights_.push_back(shape);
     }
   }
 }
@@ -51,25 +58,22 @@ BasicPathIntegrator<Lanes>::BasicPathIntegrator(const Scene& scene, const Inters
 template <typename Lanes>
 bool BasicPathIntegrator<Lanes>::intersect_light_shapes(const Ray& ray, float t_max, LightHit& found) const {
   bool any = false;
-  for (int index : shape_lights_) {
-    const AreaLight& a = scene_.area_lights[size_t(index) - scene_.point_lights.size()];
+  for (const ShapeLight& a : shape_lights_) {
     float t = 0;
     Vec3 normal;
     switch (a.shape) {
       case AreaLight::Shape::Quad: {
-        const Vec3 n = normalize(cross(a.edge_u, a.edge_v));
-        if (!plane_hit(ray, a.center, n, t_max, t)) continue;
+        if (!plane_hit(ray, a.center, a.normal, t_max, t)) continue;
         // The point's coordinates along the two edges of the parallelogram.
         const Vec3 d = ray.origin + ray.direction * t - a.center;
-        const Vec3 cu = cross(a.edge_v, n), cv = cross(n, a.edge_u);
-        const float u = dot(d, cu) / dot(a.edge_u, cu), v = dot(d, cv) / dot(a.edge_v, cv);
+        const float u = dot(d, a.to_u), v = dot(d, a.to_v);
         if (!(u >= 0 && u <= 1 && v >= 0 && v <= 1)) continue;
-        normal = n;
+        normal = a.normal;
         break;
       }
       case AreaLight::Shape::Disk: {
         if (!plane_hit(ray, a.center, a.normal, t_max, t)) continue;
-        if (!(length_squared(ray.origin + ray.direction * t - a.center) <= a.radius * a.radius)) continue;
+        if (!(length_squared(ray.origin + ray.direction * t - a.center) <= a.radius2)) continue;
         normal = a.normal;
         break;
       }
@@ -78,10 +82,10 @@ bool BasicPathIntegrator<Lanes>::intersect_light_shapes(const Ray& ray, float t_
         const Vec3 oc = ray.origin - a.center;
         const float A = length_squared(ray.direction), B = dot(oc, ray.direction);
         const Vec3 perp = oc - ray.direction * (B / A);
-        const float disc = a.radius * a.radius - length_squared(perp);
+        const float disc = a.radius2 - length_squared(perp);
         if (disc < 0) continue;
         const float q = -B - std::copysign(std::sqrt(A * disc), B);
-        float t0 = q / A, t1 = (length_squared(oc) - a.radius * a.radius) / q;
+        float t0 = q / A, t1 = (length_squared(oc) - a.radius2) / q;
         if (t0 > t1) std::swap(t0, t1);
         t = t0 > ray.t_min ? t0 : t1;
         if (!(t > ray.t_min && t < t_max)) continue;
@@ -91,7 +95,7 @@ bool BasicPathIntegrator<Lanes>::intersect_light_shapes(const Ray& ray, float t_
       case AreaLight::Shape::Triangles: continue;
     }
     t_max = t;
-    found.light = index;
+    found.light = a.light;
     found.t = t;
     found.point = ray.origin + ray.direction * t;
     found.normal = normal;

@@ -70,7 +70,16 @@ class BasicPathIntegrator final : public Integrator {
   const Intersector& intersector_;
   PathOptions options_;
   std::vector<std::unique_ptr<Light>> lights_;  // make_lights' order: point lights, then area lights
-  std::vector<int> shape_lights_;      // indices of the quad, disk and sphere lights in lights_
+  // The quad, disk and sphere lights as ray targets, with what their intersection needs
+  // computed once: the plane's unit normal, and for quads the edge-coordinate vectors scaled
+  // so that u = dot(p − corner, to_u) (every indirect ray tests every one of them).
+  struct ShapeLight {
+    int light;  // index into lights_
+    AreaLight::Shape shape;
+    Vec3 center, normal, to_u, to_v;
+    float radius2;
+  };
+  std::vector<ShapeLight> shape_lights_;
   std::vector<int> light_of_material_;  // emissive-triangle light of each material, or -1
   int environment_ = -1;                // the environment light in lights_, if the scene has one
   bool has_holes_ = false;
