@@ -8,6 +8,7 @@ add_library(durer_shading STATIC
   microfacet.cpp
   path_integrator.cpp
   piecewise_constant.cpp
+  shadow_rays.cpp
   integrators.cpp
   spectrum.cpp
   whitted_integrator.cpp

@@ -7,6 +7,7 @@
 #include "renderer/sampling.h"
 #include "shading/material_bsdf.h"
 #include "shading/medium_stack.h"
+#include "shading/shadow_rays.h"
 
 namespace durer {
 
@@ -106,18 +107,7 @@ bool BasicPathIntegrator<Lanes>::intersect_light_shapes(const Ray& ray, float t_
 
 template <typename Lanes>
 bool BasicPathIntegrator<Lanes>::occluded(const Ray& ray, SampleContext& context) const {
-  if (!has_holes_) return intersector_.occluded(ray);
-  Ray shadow = ray;
-  const bool bounded = std::isfinite(shadow.t_max);
-  const Vec3 target = bounded ? shadow.origin + shadow.direction * shadow.t_max : Vec3(0.0f);
-  for (int pass = 0; pass <= kMaxHolePasses; ++pass) {
-    Hit blocker;
-    if (!intersector_.intersect(shadow, blocker)) return false;
-    if (!passes_through_hole(scene_.materials[blocker.material], blocker, context.rng)) return true;
-    shadow = bounded ? spawn_ray_to(blocker, target, shadow.time, options_.ray_offset)
-                     : spawn_ray(blocker, shadow.direction, shadow.time, options_.ray_offset);
-  }
-  return true;
+  return shadow_ray_blocked(intersector_, scene_, has_holes_, ray, context.rng, options_.ray_offset);
 }
 
 template <typename Lanes>

@@ -7,8 +7,9 @@
 #include <type_traits>
 
 #include "renderer/ray_offset.h"
-#include "shading/optics.h"
 #include "shading/bsdf.h"
+#include "shading/optics.h"
+#include "shading/shadow_rays.h"
 
 namespace durer {
 
@@ -33,20 +34,7 @@ bool WhittedDirectLighting::passes_through(const Material& m, const Hit& hit, Sa
 }
 
 bool WhittedDirectLighting::shadow_blocked(const Ray& ray, SampleContext& context) const {
-  if (!has_holes_) return intersector_.occluded(ray);
-  Ray shadow = ray;
-  // Towards a point (t_max finite) or along a direction without end (directional lights).
-  const bool bounded = std::isfinite(shadow.t_max);
-  const Vec3 target = bounded ? shadow.origin + shadow.direction * shadow.t_max : Vec3(0.0f);
-  for (int pass = 0; pass <= kMaxHolePasses; ++pass) {
-    Hit blocker;
-    if (!intersector_.intersect(shadow, blocker)) return false;
-    if (!passes_through(scene_.materials[blocker.material], blocker, context)) return true;
-    // On through the hole, to the same end.
-    shadow = bounded ? spawn_ray_to(blocker, target, shadow.time, options_.ray_offset)
-                     : spawn_ray(blocker, shadow.direction, shadow.time, options_.ray_offset);
-  }
-  return true;
+  return shadow_ray_blocked(intersector_, scene_, has_holes_, ray, context.rng, options_.ray_offset);
 }
 
 void WhittedDirectLighting::trace_point_shadow_packets(const Ray* camera_rays, const Hit* hits, const bool* found,
