@@ -29,10 +29,6 @@ const BSDF& WhittedDirectLighting::direct_light_bsdf(const Material& m, const Hi
   return make_bsdf(m, hit, to_viewer, m.ior, storage);
 }
 
-bool WhittedDirectLighting::passes_through(const Material& m, const Hit& hit, SampleContext& context) {
-  return passes_through_hole(m, hit, context.rng);
-}
-
 bool WhittedDirectLighting::shadow_blocked(const Ray& ray, SampleContext& context) const {
   return shadow_ray_blocked(intersector_, scene_, has_holes_, ray, context.rng, options_.ray_offset);
 }
@@ -162,6 +158,9 @@ Rgb WhittedDirectLighting::area_lighting(const Hit& hit, const Material& m, cons
   // stream does not depend on which strata are evaluated, and whether it has been evaluated.
   float sample_u[kMaxSamples], sample_v[kMaxSamples];
   bool evaluated[kMaxSamples];
+  // One BSDF for the shading point, whichever light's samples it reflects.
+  BSDFStorage storage;
+  const BSDF& bsdf = direct_light_bsdf(m, hit, n, to_viewer, storage);
   for (size_t li = 0; li < scene_.area_lights.size(); ++li) {
     const AreaLight& light = scene_.area_lights[li];
     const int count = std::min(std::max(1, options_.light_samples > 0 ? options_.light_samples : light.samples), kMaxSamples);
@@ -231,8 +230,6 @@ Rgb WhittedDirectLighting::area_lighting(const Hit& hit, const Material& m, cons
     // Emissive triangles are geometry that mirror and glossy rays see; their highlight comes
     // through those rays, so light sampling adds only the diffuse part (no double count).
     const bool reflections_see_it = light.shape == AreaLight::Shape::Triangles && m.ks > 0;
-    BSDFStorage storage;
-    const BSDF& bsdf = direct_light_bsdf(m, hit, n, to_viewer, storage);
     auto contribution = [&](int i) {
       const LightSample& s = samples[i].sample;
       return bsdf.eval(to_viewer, s.direction, reflections_see_it ? kLobeDiffuse : kLobeAll) * s.weight;
@@ -487,7 +484,7 @@ auto BasicWhittedIntegrator<Lanes>::shade(const Ray& ray, const Hit* found, int 
   }
   const Hit& hit = *found;
   const Material& stored = scene_.materials[hit.material];
-  if (holes < kMaxHolePasses && passes_through(stored, hit, context)) {
+  if (holes < kMaxHolePasses && passes_through_hole(stored, hit, context.rng)) {
     // A hole: the ray goes on unbent, and the absorption of the segment so far still applies.
     const Ray onward = spawn_ray(hit, ray.direction, ray.time, options_.ray_offset);
     return attenuation * trace(onward, depth, weight, lanes, media, context, node, holes + 1);

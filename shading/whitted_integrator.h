@@ -64,8 +64,6 @@ class WhittedDirectLighting {
   // Whether a shadow ray is stopped before its end. Surfaces with holes (alpha masks) let
   // it through where they are open; a scene without them pays one occluded() call.
   bool shadow_blocked(const Ray& shadow, SampleContext& context) const;
-  // Whether a ray that hit a surface with holes goes on through it (alpha mask or blend).
-  static bool passes_through(const Material& m, const Hit& hit, SampleContext& context);
   // The BSDF that direct light from the point and area lights is reflected by.
   static const BSDF& direct_light_bsdf(const Material& m, const Hit& hit, const Vec3& n, const Vec3& to_viewer,
                                        BSDFStorage& storage);
