@@ -51,6 +51,11 @@ add_library(durer_tinygltf INTERFACE)
 target_include_directories(durer_tinygltf SYSTEM INTERFACE ${TINYGLTF_INCLUDE_DIR})
 target_link_libraries(durer_tinygltf INTERFACE ${TINYGLTF_LIBRARY})
 add_library(durer::tinygltf ALIAS durer_tinygltf)
+# Draco (KHR_draco_mesh_compression): Debian's package installs a working CMake config, but
+# libdraco exports a tinygltf of its own, built with other options (its static archive too).
+# Whichever library comes first in the link wins the tinygltf symbols, so libdraco must come
+# after libtinygltf: only durer_io links it, after durer::tinygltf; nothing else may name it.
+find_package(draco REQUIRED)
 
 # OpenSubdiv: the packaged CMake config refers to a static libosdCPU.a that Debian does not
 # ship, so build an imported target for the shared library by hand.

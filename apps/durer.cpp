@@ -279,7 +279,12 @@ struct SettingOverrides {
   }
 };
 
-Scene load_or_default(const std::string& path) { return path.empty() ? default_scene() : load_scene(path); }
+// What `--ignore-extension` accepts losing, for every scene this process loads.
+SceneLoadOptions scene_load_options;
+
+Scene load_or_default(const std::string& path) {
+  return path.empty() ? default_scene() : load_scene(path, scene_load_options);
+}
 
 int run_render(const std::string& scene_path, const std::vector<std::string>& outputs_in,
                const SettingOverrides& overrides, bool half_float, const std::string& variance_path) {
@@ -430,6 +435,10 @@ int main(int argc, char** argv) {
                      "says what share of the samples an allocation by each pixel's noise (Neyman) would need for "
                      "the same MSE. Needs the box filter and uniform or adaptive-variance sampling");
   render_overrides.add_to(*render);
+  const char* ignore_help =
+      "A glTF extension the file requires that may be left out (repeatable): the scene renders without what it "
+      "adds, with a warning, instead of being refused";
+  render->add_option("--ignore-extension", scene_load_options.ignored_extensions, ignore_help);
 
   std::string trace_scene;
   std::vector<int> pixel;
@@ -440,6 +449,7 @@ int main(int argc, char** argv) {
   trace->add_option("--pixel", pixel, "Pixel column and row, from the top left")->expected(2)->required();
   trace->add_option("--sample", trace_sample, "Which of the pixel's samples (default 0)");
   trace_overrides.add_to(*trace);
+  trace->add_option("--ignore-extension", scene_load_options.ignored_extensions, ignore_help);
 
   std::string spd_name, spd_output;
   std::optional<int> spd_size;

@@ -2,9 +2,11 @@ add_library(durer_io STATIC
   asset_paths.cpp
   atomic_file.cpp
   default_view.cpp
+  draco_mesh.cpp
   environment_image.cpp
   escaped_text.cpp
   gltf_reader.cpp
+  mikktspace.cpp
   image_diff.cpp
   image_file.cpp
   image_metadata.cpp
@@ -25,5 +27,5 @@ add_library(durer_io STATIC
 target_link_libraries(durer_io
   PUBLIC durer_renderer durer_shading
   PRIVATE OpenImageIO::OpenImageIO durer::OpenColorIO nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt
-  durer::tinygltf durer::OpenSubdiv tinyobjloader::tinyobjloader)
+  durer::tinygltf durer::OpenSubdiv tinyobjloader::tinyobjloader draco::draco)
 target_compile_definitions(durer_io PRIVATE DURER_SOURCE_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets")

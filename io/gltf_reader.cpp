@@ -5,14 +5,20 @@
 #include <cstring>
 #include <limits>
 #include <filesystem>
+#include <fstream>
+#include <functional>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 
+#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 #include <tiny_gltf.h>
 
 #include "io/default_view.h"
+#include "io/draco_mesh.h"
+#include "io/mikktspace.h"
 #include "io/oiio_texture.h"
 #include "io/scene_error.h"
 #include "io/scene_limits.h"
@@ -35,7 +41,7 @@ const std::set<std::string>& readable_extensions() {
   static const std::set<std::string> kReadable = {
       "KHR_lights_punctual",     "KHR_materials_transmission", "KHR_materials_ior",
       "KHR_materials_volume",    "KHR_materials_dispersion",   "KHR_materials_emissive_strength",
-      "KHR_mesh_quantization",   "KHR_xmp",                    "KHR_xmp_json_ld"};
+      "KHR_mesh_quantization",   "KHR_texture_transform",      "KHR_draco_mesh_compression", "KHR_xmp",                    "KHR_xmp_json_ld"};
   return kReadable;
 }
 
@@ -43,19 +49,35 @@ const std::set<std::string>& readable_extensions() {
 const std::set<std::string>& mapped_extensions() {
   static const std::set<std::string> kMapped = {"KHR_lights_punctual", "KHR_materials_transmission",
                                                 "KHR_materials_ior", "KHR_materials_volume", "KHR_materials_dispersion",
-                                                "KHR_materials_emissive_strength", "KHR_mesh_quantization", "KHR_xmp",
+                                                "KHR_materials_emissive_strength", "KHR_mesh_quantization", "KHR_texture_transform", "KHR_draco_mesh_compression", "KHR_xmp",
                                                 "KHR_xmp_json_ld"};
   return kMapped;
 }
 
-void check_extensions(const tinygltf::Model& model, const std::string& path) {
+// Why an extension durer does not read cannot be read, where there is more to say.
+std::string unsupported_reason(const std::string& extension) {
+  if (extension == "KHR_texture_basisu")
+    return " (KTX2/Basis Universal textures: Debian packages no decoder for them)";
+  if (extension == "EXT_meshopt_compression" || extension == "KHR_meshopt_compression")
+    return " (meshoptimizer compression: Debian packages no decoder for it)";
+  return "";
+}
+
+void check_extensions(const tinygltf::Model& model, const std::string& path, const std::vector<std::string>& ignored) {
   std::vector<std::string> unsupported;
-  for (const std::string& e : model.extensionsRequired)
-    if (!readable_extensions().count(e)) unsupported.push_back(e);
+  for (const std::string& e : model.extensionsRequired) {
+    if (readable_extensions().count(e)) continue;
+    if (std::find(ignored.begin(), ignored.end(), e) != ignored.end()) {
+      warn_once("required extension " + e + " is ignored (--ignore-extension): what it adds is not rendered");
+      continue;
+    }
+    unsupported.push_back(e);
+  }
   if (!unsupported.empty()) {
     std::string list;
-    for (const std::string& e : unsupported) list += (list.empty() ? "" : ", ") + e;
-    throw SceneError(path, 0, "requires glTF extension(s) durer does not support: " + list);
+    for (const std::string& e : unsupported) list += (list.empty() ? "" : ", ") + e + unsupported_reason(e);
+    throw SceneError(path, 0, "requires glTF extension(s) durer does not support: " + list +
+                                  "; --ignore-extension NAME renders without one");
   }
   for (const std::string& e : model.extensionsUsed) {
     if (mapped_extensions().count(e)) continue;
@@ -107,6 +129,8 @@ class AccessorReader {
   }
 
   size_t count(int index) const { return accessor(index).count; }
+  int components(int index) const { return tinygltf::GetNumComponentsInType(uint32_t(accessor(index).type)); }
+  const std::string& path() const { return path_; }
 
  private:
   const tinygltf::Accessor& accessor(int index) const {
@@ -286,11 +310,22 @@ class MaterialReader {
       m.transmission_texture = texture_info(*t, "transmissionTexture", false, m.name);
     }
     m.color_texture = texture(pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
-                              pbr.baseColorTexture.extensions, true, m.name);
+                              pbr.baseColorTexture.extensions, true, m.name, "baseColorTexture");
     m.metallic_roughness_texture = texture(pbr.metallicRoughnessTexture.index, pbr.metallicRoughnessTexture.texCoord,
-                                           pbr.metallicRoughnessTexture.extensions, false, m.name);
-    if (g.normalTexture.index >= 0) warn_once("normal maps are not applied");
-    if (g.occlusionTexture.index >= 0) warn_once("occlusion maps are not applied (durer traces its shadows)");
+                                           pbr.metallicRoughnessTexture.extensions, false, m.name,
+                                           "metallicRoughnessTexture");
+    m.normal_texture = texture(g.normalTexture.index, g.normalTexture.texCoord, g.normalTexture.extensions, false,
+                               m.name, "normalTexture");
+    m.normal_scale = float(g.normalTexture.scale);
+    if (!std::isfinite(m.normal_scale))
+      throw SceneError(path_, 0, "material '" + m.name + "' normalTexture scale is not finite");
+    // The occlusion map is read past: it darkens the ambient light that rasterisers add in
+    // place of indirect light, which durer's integrators trace (the path tracer's indirect
+    // light already carries the occlusion the map bakes, and Whitted's model has no ambient
+    // term to scale).
+    (void)g.occlusionTexture;
+    // glTF §3.9.6: a material that is not double-sided is culled from behind.
+    m.cull_back_faces = !g.doubleSided;
     pbr_to_phong(p, m);
 
     m.ior = 1.5f;  // glTF's default index for the dielectric base
@@ -337,7 +372,7 @@ class MaterialReader {
       m.two_sided_emission = g.doubleSided;
       if (m.emission != Rgb(0.0f))
         m.emission_texture = texture(g.emissiveTexture.index, g.emissiveTexture.texCoord,
-                                     g.emissiveTexture.extensions, true, m.name);
+                                     g.emissiveTexture.extensions, true, m.name, "emissiveTexture");
     }
 
     if (g.alphaMode == "MASK") {
@@ -347,6 +382,9 @@ class MaterialReader {
       m.alpha_mode = AlphaMode::Blend;
     }
     m.alpha = alpha;
+    // A volume is entered through its front and left through its back, so its boundary is
+    // never culled: KHR_materials_volume makes doubleSided irrelevant to it.
+    if (m.is_dielectric() && !m.thin_walled) m.cull_back_faces = false;
     const auto finite = [](float x) { return std::isfinite(x); };
     if (!is_finite(m.color) || !is_finite(m.specular_color) || !is_finite(m.emission) || !is_finite(m.absorption) ||
         !is_finite(m.transmission_color) || !finite(m.kd) || !finite(m.ks) || !finite(m.shininess) ||
@@ -363,17 +401,70 @@ class MaterialReader {
     const tinygltf::Value& info = object.Get(key);
     const int index = int(number(info, "index", -1));
     const int tex_coord = int(number(info, "texCoord", 0));
-    return texture(index, tex_coord, {}, srgb, material);
+    const tinygltf::Value* transform = nullptr;
+    if (info.Has("extensions") && info.Get("extensions").Has("KHR_texture_transform"))
+      transform = &info.Get("extensions").Get("KHR_texture_transform");
+    return mapped(texture(index, srgb, material), tex_coord, transform, material, key);
   }
 
   std::shared_ptr<const Texture> texture(int index, int tex_coord, const tinygltf::ExtensionMap& extensions,
-                                         bool srgb, const std::string& material) {
+                                         bool srgb, const std::string& material, const char* slot) {
+    return mapped(texture(index, srgb, material), tex_coord, extension(extensions, "KHR_texture_transform"), material,
+                  slot);
+  }
+
+  // The image texture as a material slot reads it: through coordinate set `tex_coord` and
+  // KHR_texture_transform (which may override the set), where either differs from the
+  // plain image.
+  std::shared_ptr<const Texture> mapped(std::shared_ptr<const Texture> image, int tex_coord,
+                                        const tinygltf::Value* transform, const std::string& material,
+                                        const char* slot) {
+    if (!image) return nullptr;
+    const std::string where = "material '" + material + "' " + slot;
+    UvTransform uv;
+    if (transform) {
+      const auto pair = [&](const char* key, float fallback, float out[2]) {
+        out[0] = out[1] = fallback;
+        if (!transform->Has(key)) return;
+        const tinygltf::Value& v = transform->Get(key);
+        if (!v.IsArray() || v.ArrayLen() != 2 || !v.Get(0).IsNumber() || !v.Get(1).IsNumber())
+          throw SceneError(path_, 0, where + " KHR_texture_transform " + key + " must be an array of two numbers");
+        out[0] = float(v.Get(0).GetNumberAsDouble());
+        out[1] = float(v.Get(1).GetNumberAsDouble());
+      };
+      float offset[2], scale[2];
+      pair("offset", 0.0f, offset);
+      pair("scale", 1.0f, scale);
+      float rotation = 0.0f;
+      if (transform->Has("rotation")) {
+        if (!transform->Get("rotation").IsNumber())
+          throw SceneError(path_, 0, where + " KHR_texture_transform rotation must be a number");
+        rotation = float(transform->Get("rotation").GetNumberAsDouble());
+      }
+      if (transform->Has("texCoord")) {
+        if (!transform->Get("texCoord").IsInt() || transform->Get("texCoord").GetNumberAsInt() < 0)
+          throw SceneError(path_, 0, where + " KHR_texture_transform texCoord must be a non-negative integer");
+        tex_coord = transform->Get("texCoord").GetNumberAsInt();
+      }
+      if (!std::isfinite(offset[0]) || !std::isfinite(offset[1]) || !std::isfinite(scale[0]) ||
+          !std::isfinite(scale[1]) || !std::isfinite(rotation))
+        throw SceneError(path_, 0, where + " KHR_texture_transform has a value that is not finite");
+      uv = UvTransform::from(offset[0], offset[1], rotation, scale[0], scale[1]);
+    }
+    if (tex_coord < 0) throw SceneError(path_, 0, where + " texCoord must be a non-negative integer");
+    if (tex_coord >= kTexCoordSets) {
+      warn_once("textures on TEXCOORD_" + std::to_string(kTexCoordSets) + " and above use TEXCOORD_0 instead");
+      tex_coord = 0;
+    }
+    if (tex_coord == 0 && uv.identity()) return image;
+    return std::make_shared<MappedTexture>(std::move(image), tex_coord, uv);
+  }
+
+  std::shared_ptr<const Texture> texture(int index, bool srgb, const std::string& material) {
     if (index < 0) return nullptr;
     if (size_t(index) >= model_.textures.size())
       throw SceneError(path_, 0, "material '" + material + "' uses texture " + std::to_string(index) +
                                      ", which does not exist");
-    if (tex_coord != 0) warn_once("only TEXCOORD_0 is read; textures on other sets use it instead");
-    if (extensions.count("KHR_texture_transform")) warn_once("KHR_texture_transform is not applied");
     const tinygltf::Texture& t = model_.textures[size_t(index)];
     if (t.source < 0 || size_t(t.source) >= model_.images.size()) {
       warn_once("a texture without a supported image source is ignored");
@@ -437,20 +528,60 @@ Affine3 node_transform(const tinygltf::Node& node) {
   return t * r * s;
 }
 
+// The primitive's KHR_draco_mesh_compression stream, decoded: each attribute the extension
+// names, with the component count and normalisation of the primitive's accessor for it.
+DracoPrimitive read_draco(const tinygltf::Model& model, const AccessorReader& reader, const tinygltf::Primitive& prim,
+                          const tinygltf::Value& ext, const std::string& mesh_name) {
+  const std::string where = "mesh '" + mesh_name + "' KHR_draco_mesh_compression";
+  if (!ext.Has("bufferView") || !ext.Get("bufferView").IsInt())
+    throw SceneError(reader.path(), 0, where + " bufferView must be an integer");
+  const int view_index = ext.Get("bufferView").GetNumberAsInt();
+  if (view_index < 0 || size_t(view_index) >= model.bufferViews.size())
+    throw SceneError(reader.path(), 0, where + " bufferView " + std::to_string(view_index) + " does not exist");
+  const tinygltf::BufferView& view = model.bufferViews[size_t(view_index)];
+  if (view.buffer < 0 || size_t(view.buffer) >= model.buffers.size() ||
+      view.byteOffset + view.byteLength > model.buffers[size_t(view.buffer)].data.size())
+    throw SceneError(reader.path(), 0, where + " bufferView reaches past the end of its buffer");
+  if (!ext.Has("attributes") || !ext.Get("attributes").IsObject())
+    throw SceneError(reader.path(), 0, where + " attributes must be an object");
+  const tinygltf::Value& ids = ext.Get("attributes");
+  std::map<std::string, DracoAttributeRequest> requests;
+  for (const auto& [name, accessor] : prim.attributes) {
+    if (!ids.Has(name)) continue;
+    if (!ids.Get(name).IsInt()) throw SceneError(reader.path(), 0, where + " attributes." + name + " must be an integer");
+    const int components = reader.components(accessor);  // also checks that the accessor exists
+    requests[name] = {ids.Get(name).GetNumberAsInt(), components, model.accessors[size_t(accessor)].normalized};
+  }
+  if (!requests.count("POSITION")) throw SceneError(reader.path(), 0, where + " does not compress POSITION");
+  try {
+    return decode_draco_primitive(model.buffers[size_t(view.buffer)].data.data() + view.byteOffset, view.byteLength,
+                                  requests);
+  } catch (const std::exception& e) {
+    throw SceneError(reader.path(), 0, where + ": " + e.what());
+  }
+}
+
 // One glTF mesh (all its triangle primitives) as one TriangleMesh in object space, with a
-// material per triangle where its primitives differ.
+// material per triangle where its primitives differ. `tangent_set(material)` is the
+// texture-coordinate set of the material's normal map, or −1 where it has none: those
+// triangles need tangents, the file's or MikkTSpace's.
 TriangleMesh read_mesh(const tinygltf::Model& model, int mesh_index, const AccessorReader& reader,
-                       uint32_t default_material, uint32_t material_base) {
+                       uint32_t default_material, uint32_t material_base,
+                       const std::function<int(uint32_t)>& tangent_set) {
   const tinygltf::Mesh& gm = model.meshes[size_t(mesh_index)];
   TriangleMesh mesh;
   mesh.name = gm.name.empty() ? "mesh" + std::to_string(mesh_index) : gm.name;
+  // The per-vertex channels a primitive may carry, and the value a primitive without one
+  // gives its vertices beside primitives that have it.
   struct Part {
-    std::vector<float> positions, normals, uvs;
+    std::vector<float> positions, normals, tangents, colors;
+    std::vector<float> uvs[kTexCoordSets];
     std::vector<uint32_t> indices;
     uint32_t material;
   };
   std::vector<Part> parts;
-  bool any_normals = false, all_normals = true, any_uvs = false;
+  bool any_normals = false, any_tangents = false, all_tangents = true, any_colors = false;
+  bool any_uvs[kTexCoordSets] = {};
   for (const tinygltf::Primitive& prim : gm.primitives) {
     const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
     if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
@@ -461,18 +592,47 @@ TriangleMesh read_mesh(const tinygltf::Model& model, int mesh_index, const Acces
     if (pos == prim.attributes.end()) continue;
     if (!prim.targets.empty()) warn_once("morph targets are ignored (the base shape is drawn)");
     Part part;
-    part.positions = reader.floats(pos->second, 3);
+    // KHR_draco_mesh_compression: the attributes it lists, and the indices, come from its
+    // Draco stream; any others from their accessors.
+    std::optional<DracoPrimitive> draco;
+    if (const tinygltf::Value* d = extension(prim.extensions, "KHR_draco_mesh_compression"))
+      draco = read_draco(model, reader, prim, *d, mesh.name);
+    const auto attribute = [&](const std::string& name, int components) {
+      if (draco) {
+        const auto found = draco->attributes.find(name);
+        if (found != draco->attributes.end()) return found->second;
+      }
+      return reader.floats(prim.attributes.at(name), components);
+    };
+    part.positions = attribute("POSITION", 3);
     const size_t vertices = part.positions.size() / 3;
-    if (const auto n = prim.attributes.find("NORMAL"); n != prim.attributes.end()) {
-      part.normals = reader.floats(n->second, 3);
-      if (part.normals.size() != part.positions.size()) reader.fail(n->second, "NORMAL and POSITION counts differ");
-    }
-    if (const auto t = prim.attributes.find("TEXCOORD_0"); t != prim.attributes.end()) {
-      part.uvs = reader.floats(t->second, 2);
-      if (part.uvs.size() != 2 * vertices) reader.fail(t->second, "TEXCOORD_0 and POSITION counts differ");
+    const auto channel = [&](const std::string& name, int components, std::vector<float>& out) {
+      const auto a = prim.attributes.find(name);
+      if (a == prim.attributes.end()) return;
+      out = attribute(name, components);
+      if (out.size() != size_t(components) * vertices) reader.fail(a->second, name + " and POSITION counts differ");
+    };
+    channel("NORMAL", 3, part.normals);
+    channel("TANGENT", 4, part.tangents);
+    for (int k = 0; k < kTexCoordSets; ++k) channel("TEXCOORD_" + std::to_string(k), 2, part.uvs[k]);
+    if (prim.attributes.count("TEXCOORD_" + std::to_string(kTexCoordSets)))
+      warn_once("only TEXCOORD_0 to TEXCOORD_" + std::to_string(kTexCoordSets - 1) + " are read");
+    if (const auto c = prim.attributes.find("COLOR_0"); c != prim.attributes.end()) {
+      // VEC3 or VEC4, float or normalised unsigned integers (glTF §3.7.2.1); RGB is opaque.
+      const int components = reader.components(c->second);
+      if (components != 3 && components != 4) reader.fail(c->second, "COLOR_0 must be VEC3 or VEC4");
+      const std::vector<float> values = attribute("COLOR_0", components);
+      if (values.size() != size_t(components) * vertices) reader.fail(c->second, "COLOR_0 and POSITION counts differ");
+      part.colors.assign(4 * vertices, 1.0f);
+      for (size_t v = 0; v < vertices; ++v)
+        for (int k = 0; k < components; ++k) part.colors[4 * v + k] = values[size_t(components) * v + k];
     }
     std::vector<uint32_t> order;
-    if (prim.indices >= 0) {
+    if (draco) {
+      order = std::move(draco->indices);
+      for (uint32_t i : order)
+        if (i >= vertices) throw SceneError(reader.path(), 0, "mesh '" + mesh.name + "': a Draco index is not a vertex");
+    } else if (prim.indices >= 0) {
       order = reader.indices(prim.indices);
       for (uint32_t i : order)
         if (i >= vertices) reader.fail(prim.indices, "index " + std::to_string(i) + " is not a vertex");
@@ -497,13 +657,47 @@ TriangleMesh read_mesh(const tinygltf::Model& model, int mesh_index, const Acces
                         ? material_base + uint32_t(prim.material)
                         : default_material;
     any_normals |= !part.normals.empty();
-    all_normals &= !part.normals.empty();
-    any_uvs |= !part.uvs.empty();
+    // The file's tangents count only where there are normals for them to be relative to.
+    if (part.normals.empty()) part.tangents.clear();
+    any_tangents |= !part.tangents.empty();
+    all_tangents &= !part.tangents.empty();
+    any_colors |= !part.colors.empty();
+    for (int k = 0; k < kTexCoordSets; ++k) any_uvs[k] |= !part.uvs[k].empty();
     parts.push_back(std::move(part));
   }
   bool uniform_material = true;
   for (const Part& p : parts) uniform_material &= p.material == parts.front().material;
   mesh.material = parts.empty() ? default_material : parts.front().material;
+  int last_set = -1;
+  for (int k = 0; k < kTexCoordSets; ++k)
+    if (any_uvs[k]) last_set = k;
+  if (last_set > 0) mesh.extra_uv_sets.resize(size_t(last_set));
+  const auto uv_channel = [&](int k) -> std::vector<float>& { return k == 0 ? mesh.uvs : mesh.extra_uv_sets[size_t(k - 1)]; };
+  // Appends vertex v of `part`, with normal `n` (or its own), to the mesh.
+  const auto append_vertex = [&](const Part& part, size_t v, const Vec3* n) {
+    mesh.positions.push_back({part.positions[3 * v], part.positions[3 * v + 1], part.positions[3 * v + 2]});
+    if (any_normals) {
+      if (n) {
+        mesh.normals.push_back(*n);
+      } else {
+        const Vec3 given(part.normals[3 * v], part.normals[3 * v + 1], part.normals[3 * v + 2]);
+        const float len = length(given);
+        mesh.normals.push_back(len > 0 && std::isfinite(len) ? given / len : Vec3(0, 0, 1));
+      }
+    }
+    for (int k = 0; k <= last_set; ++k) {
+      if (!any_uvs[k]) continue;
+      std::vector<float>& out = uv_channel(k);
+      if (part.uvs[k].empty()) out.insert(out.end(), {0.0f, 0.0f});
+      else out.insert(out.end(), {part.uvs[k][2 * v], part.uvs[k][2 * v + 1]});
+    }
+    if (any_tangents && all_tangents)
+      mesh.tangents.insert(mesh.tangents.end(), part.tangents.begin() + 4 * v, part.tangents.begin() + 4 * v + 4);
+    if (any_colors) {
+      if (part.colors.empty()) mesh.colors.insert(mesh.colors.end(), {1.0f, 1.0f, 1.0f, 1.0f});
+      else mesh.colors.insert(mesh.colors.end(), part.colors.begin() + 4 * v, part.colors.begin() + 4 * v + 4);
+    }
+  };
   for (Part& part : parts) {
     const uint32_t base = uint32_t(mesh.positions.size());
     const size_t vertices = part.positions.size() / 3;
@@ -519,38 +713,33 @@ TriangleMesh read_mesh(const tinygltf::Model& model, int mesh_index, const Acces
         Vec3 n = cross(p[1] - p[0], p[2] - p[0]);
         n = length(n) > 0 ? normalize(n) : Vec3(0, 0, 1);
         for (int k = 0; k < 3; ++k) {
-          const size_t v = part.indices[t + k];
           mesh.indices.push_back(uint32_t(mesh.positions.size()));
-          mesh.positions.push_back(p[k]);
-          mesh.normals.push_back(n);
-          if (any_uvs) {
-            if (part.uvs.empty()) mesh.uvs.insert(mesh.uvs.end(), {0.0f, 0.0f});
-            else mesh.uvs.insert(mesh.uvs.end(), {part.uvs[2 * v], part.uvs[2 * v + 1]});
-          }
+          append_vertex(part, part.indices[t + k], &n);
         }
       }
     } else {
-      for (size_t v = 0; v < vertices; ++v) {
-        mesh.positions.push_back({part.positions[3 * v], part.positions[3 * v + 1], part.positions[3 * v + 2]});
-        if (any_normals) {
-          Vec3 n(part.normals[3 * v], part.normals[3 * v + 1], part.normals[3 * v + 2]);
-          const float len = length(n);
-          mesh.normals.push_back(len > 0 && std::isfinite(len) ? n / len : Vec3(0, 0, 1));
-        }
-        if (any_uvs) {
-          if (part.uvs.empty()) mesh.uvs.insert(mesh.uvs.end(), {0.0f, 0.0f});
-          else mesh.uvs.insert(mesh.uvs.end(), {part.uvs[2 * v], part.uvs[2 * v + 1]});
-        }
-      }
+      for (size_t v = 0; v < vertices; ++v) append_vertex(part, v, nullptr);
       for (uint32_t i : part.indices) mesh.indices.push_back(base + i);
     }
     if (!uniform_material)
       mesh.triangle_materials.insert(mesh.triangle_materials.end(),
                                      (mesh.indices.size() / 3) - mesh.triangle_materials.size(), part.material);
   }
-  (void)all_normals;
   for (const Vec3& p : mesh.positions)
     if (!is_finite(p)) throw SceneError("", 0, "mesh '" + mesh.name + "' has a non-finite vertex position");
+  for (float& t : mesh.tangents)
+    if (!std::isfinite(t)) t = 0;  // a broken tangent leaves its triangle's normal map off
+  // Tangents where a normal map needs them and the file has none (glTF §3.7.2.1: MikkTSpace).
+  if (mesh.tangents.empty()) {
+    int set = -1;
+    for (size_t t = 0; t < mesh.triangle_count() && set < 0; ++t) set = tangent_set(mesh.material_of(t));
+    if (set >= 0) {
+      if (set > last_set || !any_uvs[set])
+        warn_once("a normal map on a texture-coordinate set the mesh does not have is not applied");
+      else
+        generate_mikktspace_tangents(mesh, set);
+    }
+  }
   return mesh;
 }
 
@@ -566,7 +755,18 @@ void transform_mesh(TriangleMesh& mesh, const Affine3& m) {
       n = len > 0 && std::isfinite(len) ? t / len : n;
     }
   }
-  if (m.determinant() < 0)
+  // Tangents move with the surface; under a mirror, cross(n, t) turns round, and so does the
+  // bitangent sign that corrects it.
+  const bool mirrors = m.determinant() < 0;
+  for (size_t v = 0; 4 * v + 3 < mesh.tangents.size(); ++v) {
+    float* t = &mesh.tangents[4 * v];
+    const Vec3 moved = m.vector({t[0], t[1], t[2]});
+    const float len = length(moved);
+    const Vec3 unit = len > 0 && std::isfinite(len) ? moved / len : Vec3(0.0f);
+    t[0] = unit.x, t[1] = unit.y, t[2] = unit.z;
+    if (mirrors) t[3] = -t[3];
+  }
+  if (mirrors)
     for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) std::swap(mesh.indices[t + 1], mesh.indices[t + 2]);
 }
 
@@ -737,7 +937,8 @@ bool no_file_written(std::string* error, const std::string&, const std::vector<u
   return false;
 }
 
-Scene scene_from_model(tinygltf::Model& model, const EncodedImages& images, const std::string& path);
+Scene scene_from_model(tinygltf::Model& model, const EncodedImages& images, const std::string& path,
+                       const std::vector<std::string>& ignored_extensions);
 
 void report_load(bool ok, std::string error, std::string warning, const std::string& path) {
   while (!error.empty() && (error.back() == '\n' || error.back() == ' ')) error.pop_back();
@@ -750,7 +951,59 @@ void report_load(bool ok, std::string error, std::string warning, const std::str
 
 }  // namespace
 
-Scene read_gltf_file(const std::string& path) {
+namespace {
+
+// tinygltf is packaged without Draco, and refuses a primitive whose `indices` accessor has no
+// bufferView, which is how KHR_draco_mesh_compression files declare the indices the Draco
+// stream holds. The JSON is handed over with those `indices` removed (read_mesh takes the
+// indices from the stream). Returns false when the file uses no Draco.
+bool strip_draco_indices(std::string& json) {
+  if (json.find("KHR_draco_mesh_compression") == std::string::npos) return false;
+  nlohmann::json doc = nlohmann::json::parse(json, nullptr, false);
+  if (doc.is_discarded() || !doc.is_object() || !doc.contains("meshes") || !doc["meshes"].is_array()) return false;
+  bool changed = false;
+  for (auto& mesh : doc["meshes"]) {
+    if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
+    for (auto& prim : mesh["primitives"]) {
+      if (!prim.is_object() || !prim.contains("extensions") || !prim["extensions"].is_object() ||
+          !prim["extensions"].contains("KHR_draco_mesh_compression") || !prim.contains("indices"))
+        continue;
+      prim.erase("indices");
+      changed = true;
+    }
+  }
+  if (changed) json = doc.dump();
+  return changed;
+}
+
+// The same for a .glb: its JSON chunk rewritten, the chunks after it kept as they are.
+bool strip_draco_indices_glb(std::string& glb) {
+  const auto u32 = [&](size_t at) {
+    uint32_t v = 0;
+    std::memcpy(&v, glb.data() + at, 4);
+    return v;
+  };
+  if (glb.size() < 20 || glb.compare(0, 4, "glTF") != 0 || u32(16) != 0x4E4F534Au) return false;  // "JSON"
+  const size_t length = u32(12);
+  if (20 + length > glb.size()) return false;
+  std::string json = glb.substr(20, length);
+  if (!strip_draco_indices(json)) return false;
+  while (json.size() % 4) json.push_back(' ');  // chunks are 4-byte aligned, JSON padded with spaces
+  std::string out = glb.substr(0, 12);
+  const uint32_t json_length = uint32_t(json.size()), json_type = 0x4E4F534Au;
+  out.append(reinterpret_cast<const char*>(&json_length), 4);
+  out.append(reinterpret_cast<const char*>(&json_type), 4);
+  out += json;
+  out += glb.substr(20 + length);
+  const uint32_t total = uint32_t(out.size());
+  std::memcpy(out.data() + 8, &total, 4);
+  glb = std::move(out);
+  return true;
+}
+
+}  // namespace
+
+Scene read_gltf_file(const std::string& path, const std::vector<std::string>& ignored_extensions) {
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   EncodedImages images;
@@ -762,13 +1015,29 @@ Scene read_gltf_file(const std::string& path) {
   std::string error, warning;
   std::string ext = fs::path(path).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  const bool ok = ext == ".glb" ? loader.LoadBinaryFromFile(&model, &error, &warning, path)
-                                : loader.LoadASCIIFromFile(&model, &error, &warning, path);
+  bool ok;
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (in) bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const bool binary = ext == ".glb";
+  if (!bytes.empty() && (binary ? strip_draco_indices_glb(bytes) : strip_draco_indices(bytes))) {
+    if (bytes.size() > std::numeric_limits<unsigned int>::max()) throw SceneError(path, 0, "glTF: too large");
+    ok = binary ? loader.LoadBinaryFromMemory(&model, &error, &warning, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                              unsigned(bytes.size()), files.folder)
+                : loader.LoadASCIIFromString(&model, &error, &warning, bytes.data(), unsigned(bytes.size()), files.folder);
+  } else {
+    bytes.clear();
+    bytes.shrink_to_fit();
+    ok = binary ? loader.LoadBinaryFromFile(&model, &error, &warning, path)
+                : loader.LoadASCIIFromFile(&model, &error, &warning, path);
+  }
   if (!files.refused.empty())
     throw SceneError(path, 0, "URI '" + files.refused + "' leaves the glTF's folder (an absolute path or '..'); " +
                                   "buffers and images must lie in the folder or below it");
   report_load(ok, error, warning, path);
-  Scene scene = scene_from_model(model, images, path);
+  Scene scene = scene_from_model(model, images, path, ignored_extensions);
   // The files beside the glTF that it loaded: external buffers and images.
   scene.input_files.push_back(path);
   const fs::path folder = fs::path(path).parent_path();
@@ -794,13 +1063,14 @@ Scene read_gltf_memory(std::string_view bytes, const std::string& name) {
                                            unsigned(bytes.size()), "")
              : loader.LoadASCIIFromString(&model, &error, &warning, bytes.data(), unsigned(bytes.size()), "");
   report_load(ok, error, warning, name);
-  return scene_from_model(model, images, name);
+  return scene_from_model(model, images, name, {});
 }
 
 namespace {
 
-Scene scene_from_model(tinygltf::Model& model, const EncodedImages& images, const std::string& path) {
-  check_extensions(model, path);
+Scene scene_from_model(tinygltf::Model& model, const EncodedImages& images, const std::string& path,
+                       const std::vector<std::string>& ignored_extensions) {
+  check_extensions(model, path, ignored_extensions);
   if (!model.animations.empty()) warn_once("animations are ignored (the rest pose is drawn)");
 
   Scene scene;
@@ -841,25 +1111,39 @@ Scene scene_from_model(tinygltf::Model& model, const EncodedImages& images, cons
   for (int root : roots) walk(model, root, Affine3::identity(), 0, nodes, path, on_path);
 
   const AccessorReader reader(model, path);
+  const auto tangent_set = [&scene](uint32_t material) {
+    const Material& m = scene.materials[material];
+    if (!m.normal_texture) return -1;
+    const auto* mapped = dynamic_cast<const MappedTexture*>(m.normal_texture.get());
+    return mapped ? mapped->set() : 0;
+  };
+  // COLOR_0 multiplies the base colour of the materials of the meshes that have it.
+  const auto mark_vertex_colors = [&scene](const TriangleMesh& mesh) {
+    if (mesh.colors.empty()) return;
+    scene.materials[mesh.material].uses_vertex_color = true;
+    for (uint32_t m : mesh.triangle_materials) scene.materials[m].uses_vertex_color = true;
+  };
   std::vector<int> uses(model.meshes.size(), 0);
   for (const Placement& p : nodes.meshes) ++uses[size_t(p.index)];
   std::vector<int> prototype(model.meshes.size(), -1);  // scene mesh of an instanced glTF mesh
   for (const Placement& p : nodes.meshes) {
     if (uses[size_t(p.index)] == 1) {
       // The common case pays nothing for instancing: one use, one mesh in world space.
-      TriangleMesh mesh = read_mesh(model, p.index, reader, default_material, 0);
+      TriangleMesh mesh = read_mesh(model, p.index, reader, default_material, 0, tangent_set);
       if (mesh.indices.empty()) continue;
+      mark_vertex_colors(mesh);
       transform_mesh(mesh, p.world);
       scene.meshes.push_back(std::move(mesh));
       continue;
     }
     int& proto = prototype[size_t(p.index)];
     if (proto < 0) {
-      TriangleMesh mesh = read_mesh(model, p.index, reader, default_material, 0);
+      TriangleMesh mesh = read_mesh(model, p.index, reader, default_material, 0, tangent_set);
       if (mesh.indices.empty()) {
         uses[size_t(p.index)] = 0;
         continue;
       }
+      mark_vertex_colors(mesh);
       proto = int(scene.meshes.size());
       scene.meshes.push_back(std::move(mesh));
     }

@@ -18,6 +18,7 @@
 
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "renderer/scene.h"
 
@@ -27,7 +28,9 @@ namespace durer {
 // extensionsRequired that durer does not support. The camera's yfov is converted for the
 // scene's image size (durer's fov spans the shorter axis); a camera with an aspectRatio sets
 // the image height from its width.
-Scene read_gltf_file(const std::string& path);
+// `ignored_extensions`: required extensions to load without (each named in a warning) instead of
+// refusing the file.
+Scene read_gltf_file(const std::string& path, const std::vector<std::string>& ignored_extensions = {});
 
 // The same from bytes in memory (a .glb when they start with its magic "glTF", else glTF
 // JSON), named `name` in messages. It never touches the file system: a buffer or image

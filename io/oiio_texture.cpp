@@ -184,6 +184,7 @@ class OiioTexture final : public Texture {
     // the filter; no MIP levels are needed.
     options_.mipmode = OIIO::TextureOpt::MipModeNoMIP;
   }
+  using Texture::lookup;
   TextureSample lookup(float s, float t) const override {
     OIIO::TextureOpt options = options_;  // texture() takes it by non-const reference
     float rgba[4] = {1, 1, 1, 1};

@@ -19,7 +19,7 @@ namespace durer {
 
 namespace {
 
-Scene read_by_type(const std::string& path) {
+Scene read_by_type(const std::string& path, const SceneLoadOptions& options) {
   if (!fs::exists(path)) throw SceneError(path, 0, "no such file");
   if (fs::is_directory(path)) throw SceneError(path, 0, "is a folder, not a scene file");
   std::string ext = fs::path(path).extension().string();
@@ -27,14 +27,14 @@ Scene read_by_type(const std::string& path) {
   if (ext == ".nff") return read_nff_file(path);
   if (ext == ".json") return read_json_scene_file(path);
   if (is_mesh_file(path)) return mesh_file_scene(path);
-  if (is_gltf_file(path)) return read_gltf_file(path);
+  if (is_gltf_file(path)) return read_gltf_file(path, options.ignored_extensions);
   throw SceneError(path, 0, "unknown scene type '" + ext + "' (durer reads .nff, .json, .gltf, .glb, .ply and .obj)");
 }
 
 }  // namespace
 
-Scene load_scene(const std::string& path) {
-  Scene scene = read_by_type(path);
+Scene load_scene(const std::string& path, const SceneLoadOptions& options) {
+  Scene scene = read_by_type(path, options);
   // The scene file itself first, then what it included (the readers record those).
   std::vector<std::string> inputs = {path};
   for (const std::string& f : scene.input_files)

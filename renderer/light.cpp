@@ -16,13 +16,30 @@ float PointLight::spot_factor(const Vec3& to_point) const {
   return ramp * ramp;
 }
 
-void EmissiveTriangles::add(const Vec3& a, const Vec3& b, const Vec3& c) {
+bool EmissiveTriangles::add(const Vec3& a, const Vec3& b, const Vec3& c, float mean_scale) {
   const float area = 0.5f * length(cross(b - a, c - a));
-  if (!(area > 0) || !std::isfinite(area)) return;
+  if (!(area > 0) || !std::isfinite(area)) return false;
+  const float power = area * mean_scale;
+  if (!(power > 0) || !std::isfinite(power)) return false;
   vertices.insert(vertices.end(), {a, b, c});
-  // Stored unnormalised while building; sample_area_light divides by the total.
+  areas.push_back(area);
   total_area += area;
-  cdf.push_back(total_area);
+  // Stored unnormalised while building; sampling divides by the total.
+  total_power += power;
+  cdf.push_back(total_power);
+  return true;
+}
+
+Rgb EmissiveTriangles::scale_at(size_t i, float b1, float b2) const {
+  if (!texture) return Rgb(1.0f);
+  const SurfaceAttributes* c = &corners[3 * i];
+  const float b0 = 1.0f - b1 - b2;
+  SurfaceAttributes a;
+  for (int k = 0; k < kTexCoordSets; ++k) {
+    a.s[k] = c[0].s[k] * b0 + c[1].s[k] * b1 + c[2].s[k] * b2;
+    a.t[k] = c[0].t[k] * b0 + c[1].t[k] * b1 + c[2].t[k] * b2;
+  }
+  return texture->lookup(a).rgb;
 }
 
 float AreaLight::area() const {

@@ -4,8 +4,10 @@
 
 #include <cstdint>
 #include <memory>
+#include <unordered_map>
 #include <vector>
 
+#include "renderer/texture.h"
 #include "renderer/vector.h"
 
 namespace durer {
@@ -32,15 +34,39 @@ struct PointLight {
   float spot_factor(const Vec3& to_point) const;
 };
 
-// Emissive triangles (glTF emissive materials) as one light: the triangles in world space,
-// three vertices each, and the cumulative distribution of their areas for choosing one.
+// Emissive triangles (the triangles of one emissive material) as one light: the triangles in
+// world space, three vertices each, and the cumulative distribution of their emitted power
+// for choosing one. Where the emission is textured, the radiance at a point is the light's
+// radiance times the texture there, and each triangle's power is its area times the texture's
+// mean over it, so that black texels neither emit nor draw samples; a triangle whose mean is
+// black is left out of the light altogether.
 struct EmissiveTriangles {
   std::vector<Vec3> vertices;  // 3 per triangle
-  std::vector<float> cdf;      // cdf[i]: the summed area of triangles 0..i
+  std::vector<float> areas;    // per triangle
+  std::vector<float> cdf;      // cdf[i]: the summed power of triangles 0..i (relative units)
   float total_area = 0;
+  float total_power = 0;
+  // Textured emission: the texture, and the surface attributes at each triangle's corners
+  // (3 per triangle) that it is looked up by; null and empty for uniform emission.
+  std::shared_ptr<const Texture> texture;
+  std::vector<SurfaceAttributes> corners;
+  // Which light triangle a scene primitive is, (geometry << 32) | primitive, for the pdf of
+  // a ray that hits it.
+  std::unordered_map<uint64_t, uint32_t> index_of;
 
-  void add(const Vec3& a, const Vec3& b, const Vec3& c);  // skips triangles without area
+  // Adds a triangle of relative power `power` (its area times its mean emission scale);
+  // skips triangles without area or power. Returns whether it was added.
+  bool add(const Vec3& a, const Vec3& b, const Vec3& c, float mean_scale = 1.0f);
   size_t size() const { return vertices.size() / 3; }
+  // The probability per unit area of sampling a point on triangle i.
+  float pdf_area(size_t i) const {
+    if (!texture) return total_area > 0 ? 1.0f / total_area : 0.0f;  // power in proportion to area
+    const float power = cdf[i] - (i == 0 ? 0.0f : cdf[i - 1]);
+    return total_power > 0 && areas[i] > 0 ? power / (total_power * areas[i]) : 0.0f;
+  }
+  // The emission texture's value at barycentrics (b1, b2) of triangle i (white when untextured).
+  Rgb scale_at(size_t i, float b1, float b2) const;
+  static uint64_t key(uint32_t geometry, uint32_t primitive) { return (uint64_t(geometry) << 32) | primitive; }
 };
 
 // An emitter of uniform radiance over a shape. It is sampled by shadow rays. Quads, disks and

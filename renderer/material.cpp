@@ -35,7 +35,7 @@ void pbr_to_phong(const MetallicRoughness& p, Material& m) {
   }
 }
 
-Material Material::at(float s, float t) const {
+Material Material::at(const SurfaceAttributes& a) const {
   // Field by field, leaving out the name and the textures: this runs at every textured hit,
   // and copying strings and shared pointers there would cost more than the lookups.
   Material r;
@@ -68,28 +68,34 @@ Material Material::at(float s, float t) const {
   r.alpha_cutoff = alpha_cutoff;
   r.from_pbr = from_pbr;
   r.pbr = pbr;
+  r.cull_back_faces = cull_back_faces;
   if (!textured()) return r;
-  if (emission_texture) r.emission = emission * emission_texture->lookup(s, t).rgb;
+  if (emission_texture) r.emission = emission * emission_texture->lookup(a).rgb;
+  // glTF: COLOR_0 multiplies the base colour (and its alpha, in coverage()).
+  const Rgb vertex_color = uses_vertex_color && a.has_color ? a.color : Rgb(1.0f);
   if (from_pbr) {
     MetallicRoughness p = pbr;
-    if (color_texture) p.base_color = p.base_color * color_texture->lookup(s, t).rgb;
+    p.base_color = p.base_color * vertex_color;
+    if (color_texture) p.base_color = p.base_color * color_texture->lookup(a).rgb;
     if (metallic_roughness_texture) {
-      const Rgb mr = metallic_roughness_texture->lookup(s, t).rgb;
+      const Rgb mr = metallic_roughness_texture->lookup(a).rgb;
       p.roughness *= mr.y;
       p.metallic *= mr.z;
     }
-    if (transmission_texture) p.transmission *= transmission_texture->lookup(s, t).rgb.x;
+    if (transmission_texture) p.transmission *= transmission_texture->lookup(a).rgb.x;
     pbr_to_phong(p, r);
     r.pbr = p;
-  } else if (color_texture) {
-    r.color = color * color_texture->lookup(s, t).rgb;
+  } else {
+    r.color = color * vertex_color;
+    if (color_texture) r.color = r.color * color_texture->lookup(a).rgb;
   }
   return r;
 }
 
-float Material::coverage(float s, float t) const {
+float Material::coverage(const SurfaceAttributes& at) const {
   if (alpha_mode == AlphaMode::Opaque) return 1.0f;
-  const float a = alpha * (color_texture ? color_texture->lookup(s, t).alpha : 1.0f);
+  float a = alpha * (color_texture ? color_texture->lookup(at).alpha : 1.0f);
+  if (uses_vertex_color && at.has_color) a *= at.color_alpha;
   if (alpha_mode == AlphaMode::Mask) return a >= alpha_cutoff ? 1.0f : 0.0f;
   return std::clamp(a, 0.0f, 1.0f);
 }

@@ -88,6 +88,15 @@ struct Material {
   std::shared_ptr<const Texture> metallic_roughness_texture;
   std::shared_ptr<const Texture> transmission_texture;
   std::shared_ptr<const Texture> emission_texture;  // multiplies `emission`
+  // A tangent-space normal map (glTF normalTexture, linear RGB in [0, 1] encoding [−1, 1]):
+  // its X and Y are scaled by `normal_scale`; the mesh supplies the tangents.
+  std::shared_ptr<const Texture> normal_texture;
+  float normal_scale = 1.0f;
+  // glTF doubleSided: false culls the back faces (as the triangle's winding defines the
+  // front) for every ray, camera, indirect and shadow alike.
+  bool cull_back_faces = false;
+  // Whether vertex colours (glTF COLOR_0) multiply the base colour and alpha.
+  bool uses_vertex_color = false;
   bool from_pbr = false;
   MetallicRoughness pbr;
 
@@ -97,14 +106,20 @@ struct Material {
   bool is_dispersive() const { return is_dielectric() && dispersion.dispersive(); }
   bool absorbs() const { return absorption != Rgb(0.0f); }
   bool textured() const {
-    return color_texture || metallic_roughness_texture || transmission_texture || emission_texture;
+    return color_texture || metallic_roughness_texture || transmission_texture || emission_texture ||
+           uses_vertex_color;
   }
-  bool has_holes() const { return alpha_mode != AlphaMode::Opaque; }
+  // Whether some rays go on through the surface: holes cut by alpha, or culled back faces.
+  bool has_holes() const { return alpha_mode != AlphaMode::Opaque || cull_back_faces; }
 
-  // The material at texture coordinates (s, t): textures applied, without name or textures.
-  Material at(float s, float t) const;
-  // The fraction of rays this surface stops at (s, t): 1 when opaque.
-  float coverage(float s, float t) const;
+  // The material at a surface point: textures and vertex colour applied, without name or
+  // textures.
+  Material at(const SurfaceAttributes& a) const;
+  Material at(float s, float t) const { return at(SurfaceAttributes::at(s, t)); }
+  // The fraction of rays this surface stops at a point (alpha only; culling is the hit's
+  // business): 1 when opaque.
+  float coverage(const SurfaceAttributes& a) const;
+  float coverage(float s, float t) const { return coverage(SurfaceAttributes::at(s, t)); }
 };
 
 // The documented mapping of glTF's metallic-roughness model onto durer's Phong/Whitted one

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "renderer/texture.h"
 #include "renderer/vector.h"
 
 namespace durer {
@@ -40,7 +41,14 @@ struct Hit {
   Vec3 geometric_normal;   // unit, the primitive's own orientation (outward for spheres)
   Vec3 shading_normal;     // unit, interpolated where the primitive has vertex normals
   float offset_scale = 0;  // bound on |error| of `point`, for spawning rays without acne
-  float tex_s = 0, tex_t = 0;  // texture coordinates (meshes with UVs; 0 elsewhere)
+  SurfaceAttributes attributes;  // texture coordinates and vertex colour (meshes that have them)
+  // Normal-mapped surfaces: the unit tangent and the sign of the bitangent (glTF TANGENT.w)
+  // the normal map's tangent space is built on; zero elsewhere.
+  Vec3 shading_tangent{0, 0, 0};
+  float bitangent_sign = 1;
+  // Whether the ray arrived at the back of the triangle as its winding defines the front
+  // (glTF: counter-clockwise), before the geometric normal is turned to the vertex normals.
+  bool back_face = false;
   PrimitiveRef primitive;
   uint32_t material = 0;
 };

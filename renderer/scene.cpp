@@ -45,6 +45,45 @@ void Scene::finalize() {
   gather_emissive_triangles();
 }
 
+namespace {
+
+// The attributes at vertex v of a mesh, as triangle_surface interpolates them.
+SurfaceAttributes vertex_attributes(const TriangleMesh& mesh, uint32_t v) {
+  SurfaceAttributes a;
+  if (!mesh.uvs.empty()) a.s[0] = mesh.uvs[2 * size_t(v)], a.t[0] = mesh.uvs[2 * size_t(v) + 1];
+  for (size_t k = 0; k < mesh.extra_uv_sets.size() && k + 1 < size_t(kTexCoordSets); ++k)
+    if (!mesh.extra_uv_sets[k].empty())
+      a.s[k + 1] = mesh.extra_uv_sets[k][2 * size_t(v)], a.t[k + 1] = mesh.extra_uv_sets[k][2 * size_t(v) + 1];
+  return a;
+}
+
+// The mean of an emission texture's value (the mean of its channels) over a triangle,
+// estimated at the centroids of the 16 triangles of its 4 × 4 subdivision.
+float mean_emission_scale(const Texture& texture, const SurfaceAttributes* corners) {
+  constexpr int n = 4;
+  float sum = 0;
+  int count = 0;
+  const auto at = [&](float b1, float b2) {
+    const float b0 = 1.0f - b1 - b2;
+    SurfaceAttributes a;
+    for (int k = 0; k < kTexCoordSets; ++k) {
+      a.s[k] = corners[0].s[k] * b0 + corners[1].s[k] * b1 + corners[2].s[k] * b2;
+      a.t[k] = corners[0].t[k] * b0 + corners[1].t[k] * b1 + corners[2].t[k] * b2;
+    }
+    const Rgb c = texture.lookup(a).rgb;
+    sum += std::max(0.0f, (c.x + c.y + c.z) / 3.0f);
+    ++count;
+  };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; i + j < n; ++j) {
+      at((i + 1.0f / 3) / n, (j + 1.0f / 3) / n);
+      if (i + j < n - 1) at((i + 2.0f / 3) / n, (j + 2.0f / 3) / n);
+    }
+  return sum / float(count);
+}
+
+}  // namespace
+
 void Scene::gather_emissive_triangles() {
   // Gathered again from scratch, so that finalize() may run more than once.
   area_lights.erase(std::remove_if(area_lights.begin(), area_lights.end(),
@@ -54,23 +93,35 @@ void Scene::gather_emissive_triangles() {
   auto emissive = [&](uint32_t material) {
     return material < materials.size() && materials[material].emission != Rgb(0.0f);
   };
-  auto collect = [&](const TriangleMesh& mesh, const Affine3* to_world) {
+  auto collect = [&](uint32_t geometry, const TriangleMesh& mesh, const Affine3* to_world) {
     for (uint32_t t = 0; t < mesh.triangle_count(); ++t) {
       const uint32_t material = mesh.material_of(t);
       if (!emissive(material)) continue;
       auto& tris = by_material[material];
-      if (!tris) tris = std::make_shared<EmissiveTriangles>();
-      Vec3 p[3];
-      for (int k = 0; k < 3; ++k) {
-        p[k] = mesh.positions[mesh.indices[3 * size_t(t) + size_t(k)]];
-        if (to_world) p[k] = to_world->point(p[k]);
+      if (!tris) {
+        tris = std::make_shared<EmissiveTriangles>();
+        tris->texture = materials[material].emission_texture;
       }
-      tris->add(p[0], p[1], p[2]);
+      Vec3 p[3];
+      SurfaceAttributes corners[3];
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t v = mesh.indices[3 * size_t(t) + size_t(k)];
+        p[k] = mesh.positions[v];
+        if (to_world) p[k] = to_world->point(p[k]);
+        if (tris->texture) corners[k] = vertex_attributes(mesh, v);
+      }
+      const float scale = tris->texture ? mean_emission_scale(*tris->texture, corners) : 1.0f;
+      if (!tris->add(p[0], p[1], p[2], scale)) continue;
+      if (tris->texture) tris->corners.insert(tris->corners.end(), corners, corners + 3);
+      tris->index_of.emplace(EmissiveTriangles::key(geometry, t), uint32_t(tris->size() - 1));
     }
   };
-  for (size_t i = 0; i < meshes.size(); ++i)
-    if (!is_instanced(uint32_t(i))) collect(meshes[i], nullptr);
-  for (const MeshInstance& instance : instances) collect(meshes[instance.mesh], &instance.object_to_world);
+  for (uint32_t g = 0; g < geometry_table_.size(); ++g) {
+    const GeometryEntry& entry = geometry_table_[g];
+    if (entry.kind == GeometryKind::Triangles) collect(g, meshes[entry.index], nullptr);
+    if (entry.kind == GeometryKind::Instance)
+      collect(g, meshes[instances[entry.index].mesh], &instances[entry.index].object_to_world);
+  }
   for (const auto& [material, tris] : by_material) {
     if (tris->size() == 0) continue;
     AreaLight light;
@@ -130,7 +181,8 @@ namespace {
 // space, or in the world when `instance` places it there (with `world_to_object` its
 // inverse).
 void triangle_surface(const TriangleMesh& mesh, uint32_t triangle, float u, float v, const MeshInstance* instance,
-                      const Affine3* world_to_object, float time, Hit& hit) {
+                      const Affine3* world_to_object, const Ray& ray, Hit& hit) {
+  const float time = ray.time;
   const uint32_t* idx = &mesh.indices[3 * size_t(triangle)];
   Vec3 p0 = mesh.positions[idx[0]], p1 = mesh.positions[idx[1]], p2 = mesh.positions[idx[2]];
   if (!mesh.positions_end.empty()) {
@@ -159,14 +211,45 @@ void triangle_surface(const TriangleMesh& mesh, uint32_t triangle, float u, floa
   }
   const float len = length(ng);
   ng = len > 0 ? ng / len : Vec3(0, 0, 1);
+  // The winding's front (glTF §3.7.2.1; a mirroring instance's inverse transpose turns it, as
+  // the specification's reversed winding under a negative determinant asks).
+  hit.back_face = dot(ray.direction, ng) > 0;
   hit.offset_scale = kRelativeOffset * magnitude;
   hit.material = mesh.material_of(triangle);
-  if (!mesh.uvs.empty()) {
-    const float* uv0 = &mesh.uvs[2 * size_t(idx[0])];
-    const float* uv1 = &mesh.uvs[2 * size_t(idx[1])];
-    const float* uv2 = &mesh.uvs[2 * size_t(idx[2])];
-    hit.tex_s = uv0[0] * b0 + uv1[0] * u + uv2[0] * v;
-    hit.tex_t = uv0[1] * b0 + uv1[1] * u + uv2[1] * v;
+  const auto interpolate_uv = [&](const std::vector<float>& uvs, int set) {
+    const float* uv0 = &uvs[2 * size_t(idx[0])];
+    const float* uv1 = &uvs[2 * size_t(idx[1])];
+    const float* uv2 = &uvs[2 * size_t(idx[2])];
+    hit.attributes.s[set] = uv0[0] * b0 + uv1[0] * u + uv2[0] * v;
+    hit.attributes.t[set] = uv0[1] * b0 + uv1[1] * u + uv2[1] * v;
+  };
+  if (!mesh.uvs.empty()) interpolate_uv(mesh.uvs, 0);
+  for (size_t k = 0; k < mesh.extra_uv_sets.size() && k + 1 < size_t(kTexCoordSets); ++k)
+    if (!mesh.extra_uv_sets[k].empty()) interpolate_uv(mesh.extra_uv_sets[k], int(k + 1));
+  if (!mesh.colors.empty()) {
+    const float* c0 = &mesh.colors[4 * size_t(idx[0])];
+    const float* c1 = &mesh.colors[4 * size_t(idx[1])];
+    const float* c2 = &mesh.colors[4 * size_t(idx[2])];
+    hit.attributes.color = Rgb(c0[0], c0[1], c0[2]) * b0 + Rgb(c1[0], c1[1], c1[2]) * u + Rgb(c2[0], c2[1], c2[2]) * v;
+    hit.attributes.color_alpha = c0[3] * b0 + c1[3] * u + c2[3] * v;
+    hit.attributes.has_color = true;
+  }
+  if (!mesh.tangents.empty()) {
+    const float* t0 = &mesh.tangents[4 * size_t(idx[0])];
+    const float* t1 = &mesh.tangents[4 * size_t(idx[1])];
+    const float* t2 = &mesh.tangents[4 * size_t(idx[2])];
+    Vec3 tangent = Vec3(t0[0], t0[1], t0[2]) * b0 + Vec3(t1[0], t1[1], t1[2]) * u + Vec3(t2[0], t2[1], t2[2]) * v;
+    // The sign is constant over a triangle where the tangents were generated (MikkTSpace
+    // splits vertices where it changes); the first vertex's stands for the face.
+    float sign = t0[3] < 0 ? -1.0f : 1.0f;
+    if (instance) {
+      // Tangents are directions on the surface and move with it; a mirror reverses the
+      // bitangent cross(n, t) would give, so the stored sign flips with it.
+      tangent = instance->object_to_world.vector(tangent);
+      if (instance->object_to_world.determinant() < 0) sign = -sign;
+    }
+    hit.shading_tangent = tangent;
+    hit.bitangent_sign = sign;
   }
   if (!mesh.normals.empty()) {
     Vec3 ns = mesh.normals[idx[0]] * b0 + mesh.normals[idx[1]] * u + mesh.normals[idx[2]] * v;
@@ -182,6 +265,55 @@ void triangle_surface(const TriangleMesh& mesh, uint32_t triangle, float u, floa
   hit.geometric_normal = ng;
 }
 
+// A shading normal that does not send light through the surface: the mirror reflection of
+// the direction to the viewer `wo` about `n` must leave on wo's side of the geometric normal
+// `ng` (both turned to wo's side). Where it does not, `n` is tilted towards `ng`, along the
+// arc between them, until the reflection clears the surface by a small margin, as Cycles'
+// ensure_valid_reflection does for bump and normal maps; pbrt-v4 instead lets such samples
+// be rejected, which darkens the grazing edges of strong normal maps.
+Vec3 valid_reflection_normal(const Vec3& ng, const Vec3& wo, const Vec3& n) {
+  const float cos_o = dot(ng, wo);
+  const float margin = std::min(0.9f * cos_o, 0.01f);
+  const auto clears = [&](const Vec3& m) { return dot(ng, m * (2 * dot(wo, m)) - wo) >= margin; };
+  if (clears(n)) return n;
+  // At τ = 1 the normal is ng and the reflection leaves at cos_o ≥ margin, so the bisection
+  // has a root to close in on.
+  float lo = 0, hi = 1;
+  for (int i = 0; i < 20; ++i) {
+    const float mid = 0.5f * (lo + hi);
+    if (clears(normalize(n * (1 - mid) + ng * mid))) hi = mid;
+    else lo = mid;
+  }
+  return normalize(n * (1 - hi) + ng * hi);
+}
+
+// The shading normal of a tangent-space normal map (glTF normalTexture): the texel's RGB in
+// [0, 1] encodes a unit vector in [−1, 1]³ in the frame (tangent, bitangent, normal), with
+// bitangent = cross(normal, tangent) · sign (glTF §3.7.2.1), X and Y scaled by the
+// material's normalTexture.scale.
+void apply_normal_map(const Material& m, const Ray& ray, Hit& hit) {
+  const Vec3 n = hit.shading_normal;
+  Vec3 t = hit.shading_tangent - n * dot(n, hit.shading_tangent);
+  const float t_len = length(t);
+  if (!(t_len > 1e-12f)) return;  // degenerate texture coordinates: no tangent frame
+  t = t / t_len;
+  const Vec3 b = cross(n, t) * hit.bitangent_sign;
+  const Rgb texel = m.normal_texture->lookup(hit.attributes).rgb;
+  const Vec3 local((2 * texel.x - 1) * m.normal_scale, (2 * texel.y - 1) * m.normal_scale, 2 * texel.z - 1);
+  Vec3 mapped = t * local.x + b * local.y + n * local.z;
+  const float mapped_len = length(mapped);
+  if (!(mapped_len > 0) || !std::isfinite(mapped_len)) return;
+  mapped = mapped / mapped_len;
+  const float d_len = length(ray.direction);
+  if (!(d_len > 0)) return;
+  const Vec3 wo = ray.direction / -d_len;
+  // Work on the viewer's side of the surface, where the reflection must stay.
+  const bool front = dot(wo, hit.geometric_normal) >= 0;
+  const Vec3 ng = front ? hit.geometric_normal : -hit.geometric_normal;
+  const Vec3 fixed = valid_reflection_normal(ng, wo, front ? mapped : -mapped);
+  hit.shading_normal = front ? fixed : -fixed;
+}
+
 }  // namespace
 
 Hit Scene::surface_at(const Ray& ray, const RawHit& raw) const {
@@ -191,12 +323,12 @@ Hit Scene::surface_at(const Ray& ray, const RawHit& raw) const {
   const GeometryEntry& entry = geometry_table_[raw.primitive.geometry];
   switch (entry.kind) {
     case GeometryKind::Triangles:
-      triangle_surface(meshes[entry.index], raw.primitive.primitive, raw.u, raw.v, nullptr, nullptr, ray.time, hit);
+      triangle_surface(meshes[entry.index], raw.primitive.primitive, raw.u, raw.v, nullptr, nullptr, ray, hit);
       break;
     case GeometryKind::Instance: {
       const MeshInstance& instance = instances[entry.index];
       triangle_surface(meshes[instance.mesh], raw.primitive.primitive, raw.u, raw.v, &instance,
-                       &world_to_object_[entry.index], ray.time, hit);
+                       &world_to_object_[entry.index], ray, hit);
       break;
     }
     case GeometryKind::Spheres: {
@@ -224,6 +356,10 @@ Hit Scene::surface_at(const Ray& ray, const RawHit& raw) const {
       hit.material = c.material;
       break;
     }
+  }
+  if (hit.shading_tangent != Vec3(0.0f)) {
+    const Material& m = materials[hit.material];
+    if (m.normal_texture) apply_normal_map(m, ray, hit);
   }
   return hit;
 }

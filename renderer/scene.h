@@ -28,6 +28,10 @@ struct TriangleMesh {
   // mesh; in between they move linearly (Embree's two time steps).
   std::vector<Vec3> positions_end;
   std::vector<float> uvs;                   // two per vertex (u, v), or empty
+  // glTF's further sets, TEXCOORD_1 …: two per vertex each (empty where a set is absent).
+  std::vector<std::vector<float>> extra_uv_sets;
+  std::vector<float> tangents;  // four per vertex (unit tangent, bitangent sign), or empty
+  std::vector<float> colors;    // four per vertex (linear RGBA, glTF COLOR_0), or empty
   uint32_t material = 0;
   std::string name;
 

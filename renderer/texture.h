@@ -3,6 +3,9 @@
 // TextureSystem, so that no image library reaches the shading code.
 #pragma once
 
+#include <cmath>
+#include <memory>
+
 #include "renderer/vector.h"
 
 namespace durer {
@@ -12,12 +15,74 @@ struct TextureSample {
   float alpha = 1.0f;
 };
 
+// How many texture-coordinate sets (glTF TEXCOORD_0 … TEXCOORD_3) a surface carries.
+inline constexpr int kTexCoordSets = 4;
+
+// What a surface point offers its textures: the interpolated coordinates of every set and the
+// vertex colour (glTF COLOR_0, which multiplies the base colour; white where there is none).
+struct SurfaceAttributes {
+  float s[kTexCoordSets] = {0, 0, 0, 0};
+  float t[kTexCoordSets] = {0, 0, 0, 0};
+  Rgb color{1, 1, 1};
+  float color_alpha = 1.0f;
+  bool has_color = false;
+
+  static SurfaceAttributes at(float s0, float t0) {
+    SurfaceAttributes a;
+    a.s[0] = s0;
+    a.t[0] = t0;
+    return a;
+  }
+};
+
+// KHR_texture_transform's affine map of texture coordinates, T · R · S (offset, rotation
+// about the origin, scale), as the extension's README writes it:
+//   s' =  cos r · sx · s + sin r · sy · t + ox
+//   t' = −sin r · sx · s + cos r · sy · t + oy
+struct UvTransform {
+  float m00 = 1, m01 = 0, m02 = 0;
+  float m10 = 0, m11 = 1, m12 = 0;
+
+  static UvTransform from(float offset_s, float offset_t, float rotation, float scale_s, float scale_t) {
+    const float c = std::cos(rotation), sn = std::sin(rotation);
+    return {c * scale_s, sn * scale_t, offset_s, -sn * scale_s, c * scale_t, offset_t};
+  }
+  bool identity() const { return m00 == 1 && m01 == 0 && m02 == 0 && m10 == 0 && m11 == 1 && m12 == 0; }
+  void apply(float& s, float& t) const {
+    const float s2 = m00 * s + m01 * t + m02;
+    t = m10 * s + m11 * t + m12;
+    s = s2;
+  }
+};
+
 class Texture {
  public:
   virtual ~Texture() = default;
   // (s, t) as glTF gives them: s across, t down from the image's top row; the wrap modes
   // decide what lies outside [0, 1].
   virtual TextureSample lookup(float s, float t) const = 0;
+  // The texture at a surface point: the image at its first coordinate set, unless the
+  // texture is mapped (MappedTexture) onto another set or through a transform.
+  virtual TextureSample lookup(const SurfaceAttributes& a) const { return lookup(a.s[0], a.t[0]); }
+};
+
+// A texture read through coordinate set `set` and a KHR_texture_transform: the same image
+// can be mapped differently by each material slot that uses it.
+class MappedTexture final : public Texture {
+ public:
+  MappedTexture(std::shared_ptr<const Texture> image, int set, const UvTransform& transform)
+      : image_(std::move(image)), set_(set), transform_(transform) {}
+  TextureSample lookup(float s, float t) const override {
+    transform_.apply(s, t);
+    return image_->lookup(s, t);
+  }
+  TextureSample lookup(const SurfaceAttributes& a) const override { return lookup(a.s[set_], a.t[set_]); }
+  int set() const { return set_; }
+
+ private:
+  std::shared_ptr<const Texture> image_;
+  int set_;
+  UvTransform transform_;
 };
 
 }  // namespace durer

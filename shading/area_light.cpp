@@ -18,7 +18,9 @@ bool finish_area_sample(const AreaLight& light, const Vec3& p, const Vec3& on_li
   if (light.two_sided) cos_l = std::fabs(cos_l);
   if (cos_l <= 0) return false;
   s.point = on_light;
+  s.radiance = light.radiance;
   s.weight = light.radiance * (cos_l * area / r2);
+  s.pdf = r2 / (cos_l * area);
   return true;
 }
 }  // namespace
@@ -91,9 +93,9 @@ bool AreaLightSampler::sample(const Vec3& p, float u1, float u2, LightSample& s)
     case AreaLight::Shape::Triangles: {
       if (!light.triangles || light.triangles->size() == 0) return false;
       const EmissiveTriangles& tris = *light.triangles;
-      // Choose a triangle by area with u1, then reuse u1's position within the chosen
+      // Choose a triangle by power with u1, then reuse u1's position within the chosen
       // triangle's interval, so that stratified u1 stays stratified on it.
-      const float target = u1 * tris.total_area;
+      const float target = u1 * tris.total_power;
       const size_t i = std::min(size_t(std::upper_bound(tris.cdf.begin(), tris.cdf.end(), target) - tris.cdf.begin()),
                                 tris.size() - 1);
       const float lo = i == 0 ? 0.0f : tris.cdf[i - 1], width = tris.cdf[i] - lo;
@@ -101,8 +103,18 @@ bool AreaLightSampler::sample(const Vec3& p, float u1, float u2, LightSample& s)
       const Vec3 a = tris.vertices[3 * i], b = tris.vertices[3 * i + 1], c = tris.vertices[3 * i + 2];
       // Uniform on the triangle: b0 = 1 - sqrt(v1), b1 = v2 sqrt(v1).
       const float root = std::sqrt(v1);
-      const Vec3 q = a * (1.0f - root) + b * (u2 * root) + c * (root * (1.0f - u2));
-      return finish_area_sample(light, p, q, normalize(cross(b - a, c - a)), tris.total_area, s);
+      const float b1 = u2 * root, b2 = root * (1.0f - u2);
+      const Vec3 q = a * (1.0f - root) + b * b1 + c * b2;
+      // pdf_A = p_i / A_i; an area of 1 / pdf_A makes finish_area_sample's L cos A / r^2 right.
+      const float pdf_area = tris.pdf_area(i);
+      if (!(pdf_area > 0)) return false;
+      if (!finish_area_sample(light, p, q, normalize(cross(b - a, c - a)), 1.0f / pdf_area, s)) return false;
+      if (tris.texture) {
+        const Rgb scale = tris.scale_at(i, b1, b2);
+        s.radiance = s.radiance * scale;
+        s.weight = s.weight * scale;
+      }
+      return true;
     }
     case AreaLight::Shape::Sphere: {
       const Vec3 to_center = light.center - p;
@@ -122,7 +134,9 @@ bool AreaLightSampler::sample(const Vec3& p, float u1, float u2, LightSample& s)
       s.distance = t;
       s.point = p + w * t;
       // Solid-angle sampling: the estimator of ∫ L dω is L / pdf.
+      s.radiance = light.radiance;
       s.weight = light.radiance * (2.0f * kPi * (1.0f - cos_max));
+      s.pdf = uniform_cone_pdf(cos_max);
       return true;
     }
   }

@@ -16,6 +16,8 @@ struct LightSample {
   // Radiance times the Jacobian over the pdf: the estimator of ∫ L cos(theta_l)/r^2 dA is
   // weight * cos(theta_surface) (theta_surface at the shading point, applied by the caller).
   Rgb weight;
+  Rgb radiance;  // the emitted radiance at `point` towards the shading point
+  float pdf = 0;  // of `direction`, per steradian
 };
 
 // Samples `light` as seen from `shading_point` with (u1, u2) in [0,1)^2. Returns false when

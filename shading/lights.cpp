@@ -36,14 +36,26 @@ std::optional<LightLiSample> AreaLightSource::sample_li(const Vec3& p, float u1,
   s.wi = ls.direction;
   s.distance = ls.distance;
   s.point = ls.point;
-  s.L = light_.radiance;
-  // The sampler's weight is L / pdf (area sampling's L cos_l A / r^2, the sphere's L times its
-  // solid angle); the pdf follows from it wherever L is not black, and from pdf_li otherwise.
-  const float l = max_component(light_.radiance);
-  const float w = l > 0 ? (light_.radiance.x == l ? ls.weight.x : light_.radiance.y == l ? ls.weight.y : ls.weight.z) : 0;
-  s.pdf = w > 0 ? l / w : 0.0f;
+  s.L = ls.radiance;
+  s.pdf = ls.pdf;
   if (!(s.pdf > 0) || !std::isfinite(s.pdf)) return std::nullopt;
   return s;
+}
+
+float AreaLightSource::pdf_li_primitive(const Vec3& p, const Vec3& on_light, const Vec3& light_normal,
+                                        PrimitiveRef primitive) const {
+  if (light_.shape != AreaLight::Shape::Triangles || !light_.triangles) return pdf_li(p, on_light, light_normal);
+  const EmissiveTriangles& tris = *light_.triangles;
+  const auto found = tris.index_of.find(EmissiveTriangles::key(primitive.geometry, primitive.primitive));
+  if (found == tris.index_of.end()) return 0.0f;  // a triangle the light leaves out: never sampled
+  const Vec3 d = on_light - p;
+  const float r2 = length_squared(d);
+  if (!(r2 > 0)) return 0.0f;
+  float cos_l = -dot(d / std::sqrt(r2), light_normal);
+  if (light_.two_sided) cos_l = std::fabs(cos_l);
+  const float pdf_area = tris.pdf_area(found->second);
+  if (cos_l <= 0 || !(pdf_area > 0)) return 0.0f;
+  return r2 * pdf_area / cos_l;
 }
 
 float AreaLightSource::pdf_li(const Vec3& p, const Vec3& on_light, const Vec3& light_normal) const {

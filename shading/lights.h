@@ -36,6 +36,12 @@ class Light {
   // `on_light` of the light's surface, whose unit normal there is `light_normal` (0 for delta
   // lights and for points the light does not emit from towards p).
   virtual float pdf_li(const Vec3& p, const Vec3& on_light, const Vec3& light_normal) const = 0;
+  // The same for a ray from p that hit `primitive` of the scene at `on_light`: lights made of
+  // scene triangles sample each triangle by its own power.
+  virtual float pdf_li_primitive(const Vec3& p, const Vec3& on_light, const Vec3& light_normal,
+                                 PrimitiveRef /*primitive*/) const {
+    return pdf_li(p, on_light, light_normal);
+  }
   // The radiance the surface emits at a point with unit normal `light_normal` along the unit
   // direction `w` leaving it (0 for delta lights, and behind a one-sided emitter).
   virtual Rgb emitted(const Vec3& light_normal, const Vec3& w) const = 0;
@@ -71,6 +77,8 @@ class AreaLightSource final : public Light {
   bool is_delta() const override { return false; }
   std::optional<LightLiSample> sample_li(const Vec3& p, float u1, float u2) const override;
   float pdf_li(const Vec3& p, const Vec3& on_light, const Vec3& light_normal) const override;
+  float pdf_li_primitive(const Vec3& p, const Vec3& on_light, const Vec3& light_normal,
+                         PrimitiveRef primitive) const override;
   Rgb emitted(const Vec3& light_normal, const Vec3& w) const override;
 
  private:

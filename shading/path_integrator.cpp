@@ -210,7 +210,8 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
       const int light = light_of_material_[hit->material];
       if (depth > 0 && !specular_bounce && light >= 0) {
         const float light_pdf = light_choice_pdf(light) *
-                                lights_[size_t(light)]->pdf_li(previous_point, hit->point, hit->geometric_normal);
+                                lights_[size_t(light)]->pdf_li_primitive(previous_point, hit->point, hit->geometric_normal,
+                                                                               hit->primitive);
         weight = power_heuristic(bsdf_pdf, light_pdf);
       }
       L += beta * lanes.illuminant(m.emission) * weight;

@@ -492,7 +492,7 @@ auto BasicWhittedIntegrator<Lanes>::shade(const Ray& ray, const Hit* found, int 
   if (stored.textured()) {
     // Only textured hits build a material of their own: an untextured one (the common case)
     // is shaded from the scene's record without constructing or copying anything.
-    const Material textured = stored.at(hit.tex_s, hit.tex_t);
+    const Material textured = stored.at(hit.attributes);
     return shade_surface(ray, hit, textured, depth, weight, attenuation, lanes, media, context, node, traced);
   }
   return shade_surface(ray, hit, stored, depth, weight, attenuation, lanes, media, context, node, traced);

@@ -28,3 +28,6 @@ foreach(source ${test_sources})
   get_filename_component(name ${source} NAME_WE)
   durer_test(${name} test_support.cpp)
 endforeach()
+# The Draco test encodes its own compressed mesh with Draco's encoder, which it gets from
+# durer_io's link to libdraco. Naming draco::draco here would put libdraco before libtinygltf
+# (see the top-level CMakeLists.txt), and its tinygltf would then win.

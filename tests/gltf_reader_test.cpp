@@ -203,13 +203,13 @@ TEST(GltfReader, PunctualPointLightsAndTheDefaultRig) {
 TEST(GltfReader, ARequiredExtensionDurerLacksIsAClearError) {
   json doc = quad_document(5123);
   add_node(doc, {{"mesh", 0}});
-  doc["extensionsUsed"] = {"KHR_draco_mesh_compression"};
-  doc["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+  doc["extensionsUsed"] = {"EXT_meshopt_compression"};
+  doc["extensionsRequired"] = {"EXT_meshopt_compression"};
   try {
     durer::read_gltf_file(write_document(doc, "required"));
     FAIL() << "no error";
   } catch (const durer::SceneError& e) {
-    EXPECT_NE(std::string(e.what()).find("KHR_draco_mesh_compression"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("EXT_meshopt_compression"), std::string::npos) << e.what();
   }
 }
 
