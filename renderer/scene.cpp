@@ -129,7 +129,10 @@ void Scene::gather_emissive_triangles() {
     light.triangles = tris;
     light.radiance = materials[material].emission;
     light.two_sided = materials[material].two_sided_emission;
-    light.samples = 16;
+    // Whitted's shadow rays per shading point. Fewer than a quad light's 16: an emissive mesh
+    // is usually a small part of an asset's light (screens, lamps) and is also seen by every
+    // reflected ray, and pixel supersampling adds samples where its penumbrae need them.
+    light.samples = 4;
     light.material = material;
     area_lights.push_back(light);
   }
