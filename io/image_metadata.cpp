@@ -87,4 +87,27 @@ Film read_film(const std::string& path) {
   return film;
 }
 
+WindowedFilm read_windowed_film(const std::string& path) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw std::runtime_error(path + ": cannot read image: " + OIIO::geterror());
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.nchannels < 3) throw std::runtime_error(path + ": has fewer than 3 channels");
+  WindowedFilm out;
+  out.x = spec.x - spec.full_x;
+  out.y = spec.y - spec.full_y;
+  out.full_width = spec.full_width;
+  out.full_height = spec.full_height;
+  std::vector<float> pixels(size_t(spec.width) * size_t(spec.height) * 3);
+  if (!in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, pixels.data()))
+    throw std::runtime_error(path + ": cannot read image: " + in->geterror());
+  out.film = Film(spec.width, spec.height);
+  for (size_t i = 0; i < out.film.pixels().size(); ++i)
+    out.film.pixels()[i] = Rgb(pixels[3 * i], pixels[3 * i + 1], pixels[3 * i + 2]);
+  for (const OIIO::ParamValue& p : spec.extra_attribs)
+    if (p.type() == OIIO::TypeDesc::STRING && p.name().string().rfind("durer:", 0) == 0)
+      out.attributes[p.name().string()] = p.get_string();
+  in->close();
+  return out;
+}
+
 }  // namespace durer

@@ -30,4 +30,15 @@ std::map<std::string, std::string> read_image_attributes(const std::string& path
 // cannot be read.
 Film read_film(const std::string& path);
 
+// An image with its data window: the film is the pixels [x, x + width) x [y, y + height) of
+// a full_width x full_height image (an EXR tile of a frame; a whole image has x = y = 0 and
+// its own size as the full size).
+struct WindowedFilm {
+  Film film;
+  int x = 0, y = 0, full_width = 0, full_height = 0;
+  std::map<std::string, std::string> attributes;  // the string attributes starting "durer:"
+};
+// Throws std::runtime_error naming the file if it cannot be read whole.
+WindowedFilm read_windowed_film(const std::string& path);
+
 }  // namespace durer

@@ -90,6 +90,16 @@ void write_image(const std::string& path, const Film& film, const ImageMetadata&
   const OIIO::TypeDesc type = linear ? (options.half_float ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT)
                                      : OIIO::TypeDesc::UINT8;
   OIIO::ImageSpec spec(film.width(), film.height(), 3, type);
+  if (options.full_width > 0 && options.full_height > 0) {
+    if (lower_extension(path) != ".exr")
+      throw std::runtime_error(path + ": an image tile (a data window) is written as .exr only");
+    spec.x = options.data_x;
+    spec.y = options.data_y;
+    spec.full_x = 0;
+    spec.full_y = 0;
+    spec.full_width = options.full_width;
+    spec.full_height = options.full_height;
+  }
   for (const auto& [key, value] : metadata.strings) spec.attribute(key, value);
   // JPEG and TIFF keep no attributes of their own naming: the metadata rides in their
   // ImageDescription (JPEG's comment, TIFF's tag) as one JSON object, which

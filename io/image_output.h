@@ -20,6 +20,9 @@ struct ImageOutputOptions {
   bool half_float = false;       // EXR: half instead of float
   std::string display;           // OCIO display; empty: the config's default
   std::string view;              // OCIO view; empty: the display's default
+  // EXR: the film is the data window at (data_x, data_y) of a full_width x full_height image
+  // (its display window), as a tile of a larger frame is; 0 x 0: the film is the whole image.
+  int data_x = 0, data_y = 0, full_width = 0, full_height = 0;
 };
 
 // True for extensions written linear (EXR, HDR, TIFF with float), false for display-referred.
