@@ -16,9 +16,11 @@
 
 #include "apps/batch.h"
 #include "apps/diff_command.h"
+#include "apps/merge_command.h"
 #include "apps/progress_bar.h"
 #include "apps/render_assembly.h"
 #include "apps/ray_tree_json.h"
+#include "apps/scale_out.h"
 #include "io/atomic_file.h"
 #include "io/image_output.h"
 #include "io/scene_error.h"
@@ -281,13 +283,48 @@ struct SettingOverrides {
 
 Scene load_or_default(const std::string& path) { return path.empty() ? default_scene() : load_scene(path); }
 
+// What a tile records of the command line beside the metadata every render writes: the
+// overrides that change an image and the backend's choices, so that `durer merge` can tell
+// tiles of the same render from tiles rendered with other options.
+std::string tile_settings(const SettingOverrides& overrides) {
+  nlohmann::json j = nlohmann::json::parse(overrides.canonical());
+  j["accel"] = overrides.accel.backend;
+  if (!overrides.accel.sphere_method.empty()) j["sphere_method"] = overrides.accel.sphere_method;
+  j["triangles"] = overrides.accel.triangles;
+  if (overrides.no_packets) j["no_packets"] = true;
+  return j.dump();
+}
+
 int run_render(const std::string& scene_path, const std::vector<std::string>& outputs_in,
-               const SettingOverrides& overrides, bool half_float, const std::string& variance_path) {
+               const SettingOverrides& overrides, bool half_float, const std::string& variance_path,
+               const std::string& tile_spec) {
+  if (!tile_spec.empty() && !variance_path.empty())
+    throw std::invalid_argument("--tile does not take --variance-image (render the variance image whole)");
   Scene scene = load_or_default(scene_path);
   overrides.apply(scene.settings);
   overrides.apply_camera(scene.camera);
+  // --tile I/N: the crop window of tile I, written as an EXR data window of the whole image.
+  int tile_index = 0, tile_count = 0;
+  PixelWindow tile_window;
+  if (!tile_spec.empty()) {
+    parse_index_of_count(tile_spec, tile_index, tile_count);
+    RenderSettings& s = scene.settings;
+    try {
+      tile_window = tile_windows(s.width, s.height, tile_count)[size_t(tile_index)];
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(fmt::format("{} ({})", e.what(), kTileUsage));
+    }
+    s.crop = CropWindow{tile_window.x, tile_window.y, tile_window.width, tile_window.height};
+  }
   std::vector<std::string> outputs = outputs_in;
-  if (outputs.empty()) outputs = {"durer.exr", "durer.png"};
+  if (outputs.empty())
+    outputs = tile_count > 0 ? std::vector<std::string>{fmt::format("durer_tile{}of{}.exr", tile_index, tile_count)}
+                             : std::vector<std::string>{"durer.exr", "durer.png"};
+  if (tile_count > 0)
+    for (const std::string& out : outputs)
+      if (fs::path(out).extension() != ".exr")
+        throw std::invalid_argument(out + ": a tile is written as .exr (an image with a data window); durer merge "
+                                          "makes the other formats");
   if (!variance_path.empty()) {
     if (fs::path(variance_path).extension() != ".exr")
       throw std::invalid_argument("--variance-image " + variance_path + ": must be an .exr file (linear data)");
@@ -323,7 +360,17 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
   const RenderStats& stats = render.stats;
   const ImageMetadata& meta = render.metadata;
   const Film& variance = render.sample_variance;
-  for (const std::string& out : outputs) write_image(out, render.image, meta, {half_float, "", ""});
+  if (tile_count > 0) {
+    ImageMetadata tile_meta = meta;
+    tile_meta.strings["durer:tile"] = fmt::format("{}/{}", tile_index, tile_count);
+    tile_meta.strings["durer:tile_window"] = fmt::format("{},{},{},{} of {}x{}", tile_window.x, tile_window.y,
+                                                         tile_window.width, tile_window.height, s.width, s.height);
+    tile_meta.strings["durer:settings"] = tile_settings(overrides);
+    for (const std::string& out : outputs)
+      write_image(out, render.image, tile_meta, {half_float, "", "", tile_window.x, tile_window.y, s.width, s.height});
+  } else {
+    for (const std::string& out : outputs) write_image(out, render.image, meta, {half_float, "", ""});
+  }
   NoiseSpread spread;
   if (!variance_path.empty()) {
     spread = noise_spread(variance);
@@ -335,7 +382,9 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
 
   const RayCounters& r = stats.rays;
   const std::string size_label =
-      s.crop.active() ? fmt::format("{}x{} (crop {}x{} at {},{})", s.width, s.height, s.crop.width, s.crop.height,
+      tile_count > 0 ? fmt::format("{}x{} (tile {}/{}: {}x{} at {},{})", s.width, s.height, tile_index, tile_count,
+                                   s.crop.width, s.crop.height, s.crop.x, s.crop.y)
+      : s.crop.active() ? fmt::format("{}x{} (crop {}x{} at {},{})", s.width, s.height, s.crop.width, s.crop.height,
                                     s.crop.x, s.crop.y)
                       : fmt::format("{}x{}", s.width, s.height);
   fmt::print(stderr,
@@ -430,6 +479,23 @@ int main(int argc, char** argv) {
                      "says what share of the samples an allocation by each pixel's noise (Neyman) would need for "
                      "the same MSE. Needs the box filter and uniform or adaptive-variance sampling");
   render_overrides.add_to(*render);
+  std::string tile_spec;
+  render->add_option("--tile", tile_spec,
+                     "I/N: render only tile I of N (0 <= I < N), a window of the image that durer chooses, and "
+                     "write it as an EXR with its data window; durer merge assembles the N tiles into the image "
+                     "one render gives, bit for bit. Tiles may render on different machines")
+      ->excludes("--crop")
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            int index = 0, count = 1;
+            try {
+              parse_index_of_count(text, index, count);
+            } catch (const std::invalid_argument& e) {
+              return std::string(e.what()) + " (" + kTileUsage + ")";
+            }
+            return std::string();
+          },
+          "I/N"));
 
   std::string trace_scene;
   std::vector<int> pixel;
@@ -447,6 +513,9 @@ int main(int argc, char** argv) {
   spd->add_option("name", spd_name, "Generator")->required()->check(CLI::IsMember(spd::generator_names()));
   spd->add_option("--size", spd_size, "Recursion level (default: the SPD default, e.g. balls 4 = 7,381 spheres)");
   spd->add_option("-o,--output", spd_output, "Output .nff (default: standard output)");
+
+  MergeCommandArguments merge_arguments;
+  CLI::App* merge = add_merge_command(app, merge_arguments);
 
   DiffCommandArguments diff_arguments;
   CLI::App* diff = add_diff_command(app, diff_arguments);
@@ -472,9 +541,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
-    // `durer merge --help`: the help of a command that does not exist is an error, not the whole help.
+    // `durer combine --help`: the help of a command that does not exist is an error, not the whole help.
     if (app.get_subcommands().empty() && argc > 1 && std::string(argv[1]).rfind('-', 0) != 0) {
-      fmt::print(stderr, "durer: error: unknown command '{}' (render, batch, trace, spd, diff; see --help)\n", argv[1]);
+      fmt::print(stderr, "durer: error: unknown command '{}' (render, batch, merge, trace, spd, diff; see --help)\n", argv[1]);
       return 2;
     }
     // `durer --help` documents every command's options, not just the command names.
@@ -492,7 +561,7 @@ int main(int argc, char** argv) {
     const bool known_command =
         argc > 1 && !app.get_subcommands([&](const CLI::App* c) { return c->check_name(argv[1]); }).empty();
     if (argc > 1 && std::string(argv[1]).rfind('-', 0) != 0 && !known_command)
-      message = fmt::format("unknown command '{}' (render, batch, trace, spd, diff; see --help)", argv[1]);
+      message = fmt::format("unknown command '{}' (render, batch, merge, trace, spd, diff; see --help)", argv[1]);
     fmt::print(stderr, "durer: error: {}\n", message);
     return 2;
   }
@@ -507,14 +576,21 @@ int main(int argc, char** argv) {
   try {
     if (*render && scene_paths.size() > 1 && !variance_path.empty())
       throw std::invalid_argument("--variance-image takes one scene");
+    if (*render && scene_paths.size() > 1 && !tile_spec.empty())
+      throw UsageError(std::string("--tile takes one scene (") + kTileUsage + ")");
     if (*render && scene_paths.size() > 1)
       return render_scenes(scene_paths, outputs, batch_hooks(render_overrides, half_float));
     if (*render)
-      return run_render(scene_paths.empty() ? "" : scene_paths[0], outputs, render_overrides, half_float, variance_path);
+      return run_render(scene_paths.empty() ? "" : scene_paths[0], outputs, render_overrides, half_float, variance_path,
+                        tile_spec);
     if (*batch) return run_batch(batch_arguments, batch_hooks(batch_overrides, batch_half_float));
     if (*trace) return run_trace(trace_scene, pixel[0], pixel[1], trace_sample, trace_overrides);
     if (*spd) return run_spd(spd_name, spd_size, spd_output);
     if (*diff) return run_diff_command(diff_arguments);
+    if (*merge) return run_merge_command(merge_arguments);
+  } catch (const UsageError& e) {
+    fmt::print(stderr, "durer: error: {}\n", e.what());
+    return 2;
   } catch (const std::bad_alloc&) {
     fmt::print(stderr, "durer: error: out of memory: the scene or the image needs more memory than is free\n");
     return 1;
