@@ -22,6 +22,7 @@
 
 #include "apps/progress_bar.h"
 #include "apps/render_assembly.h"
+#include "apps/scale_out.h"
 #include "io/image_metadata.h"
 #include "io/image_output.h"
 #include "io/json_lines_log.h"
@@ -369,9 +370,22 @@ class BatchProgress {
   std::string label_;
 };
 
+// Which shard of which scheduler's task this process is, for every log line (set once by
+// run_batch): the lines of all the array's tasks can then be put in one file.
+struct LogShard {
+  std::string shard, task, restart;
+};
+LogShard& log_shard() {
+  static LogShard s;
+  return s;
+}
+
 void log_task(JsonLinesLog* log, const Task& task, const Outcome& outcome) {
   if (!log) return;
   json line;
+  if (!log_shard().task.empty()) line["task"] = log_shard().task;
+  if (!log_shard().shard.empty()) line["shard"] = log_shard().shard;
+  if (!log_shard().restart.empty()) line["restart"] = log_shard().restart;
   line["job"] = task.name;
   line["scene"] = task.scene;
   line["frame"] = task.frame ? json(*task.frame) : json(nullptr);
@@ -558,20 +572,50 @@ int run_tasks(std::vector<Task>& tasks, const BatchHooks& hooks, bool resume, Js
   return failed > 0 || unlogged > 0 ? 1 : 0;
 }
 
-void parse_shard(const std::string& text, int& index, int& count) {
-  const size_t slash = text.find('/');
+// A task's estimated cost for --shard auto: its pixels times samples (the job's keys and the
+// command line's, on the defaults where neither says; the scene file's own "render" block is
+// not read, so that no scene is loaded to split the batch).
+double estimated_cost(const Task& task, const BatchHooks& hooks) {
+  if (!task.error.empty()) return 0;
+  RenderSettings s;
   try {
-    if (slash == std::string::npos) throw std::invalid_argument("");
-    size_t used = 0;
-    index = std::stoi(text.substr(0, slash), &used);
-    if (used != slash) throw std::invalid_argument("");
-    count = std::stoi(text.substr(slash + 1), &used);
-    if (used != text.size() - slash - 1) throw std::invalid_argument("");
+    apply_job_settings(task.job, s);
+    if (hooks.apply_overrides) hooks.apply_overrides(s);
   } catch (const std::exception&) {
-    throw std::invalid_argument(fmt::format("'{}' is not I/N, e.g. 0/4", text));
+    return 0;
   }
-  if (count < 1 || index < 0 || index >= count)
-    throw std::invalid_argument(fmt::format("'{}' needs 0 <= I < N", text));
+  const double pixels = s.crop.active() ? double(s.crop.width) * s.crop.height : double(s.width) * s.height;
+  return pixels * s.samples_per_pixel;
+}
+
+// Each task's cost: its wall_s in a previous run's log where it rendered ("ok"), else its
+// estimate scaled to seconds by the logged tasks' ratio of seconds to estimate.
+std::vector<double> task_costs(const std::vector<Task>& tasks, const BatchHooks& hooks, const std::string& log_path) {
+  std::vector<double> costs;
+  for (const Task& t : tasks) costs.push_back(estimated_cost(t, hooks));
+  if (log_path.empty()) return costs;
+  std::ifstream in(log_path);
+  if (!in) throw std::runtime_error(log_path + ": cannot open the --shard-costs log");
+  std::map<std::string, double> seconds;
+  for (std::string text; std::getline(in, text);) {
+    const json line = json::parse(text, nullptr, false);
+    if (!line.is_object() || line.value("status", "") != "ok" || !line.contains("job") || !line["job"].is_string() ||
+        !line.contains("wall_s") || !line["wall_s"].is_number())
+      continue;
+    seconds[line["job"].get<std::string>()] = line["wall_s"].get<double>();
+  }
+  double logged_seconds = 0, logged_estimate = 0;
+  for (size_t i = 0; i < tasks.size(); ++i)
+    if (const auto it = seconds.find(tasks[i].name); it != seconds.end()) {
+      logged_seconds += it->second;
+      logged_estimate += costs[i];
+    }
+  const double per_unit = logged_estimate > 0 ? logged_seconds / logged_estimate : 1.0;
+  for (size_t i = 0; i < tasks.size(); ++i) {
+    const auto it = seconds.find(tasks[i].name);
+    costs[i] = it != seconds.end() ? it->second : costs[i] * per_unit;
+  }
+  return costs;
 }
 
 }  // namespace
@@ -587,33 +631,66 @@ CLI::App* add_batch_command(CLI::App& app, BatchArguments& arguments) {
   batch->add_option("--log", arguments.log_path,
                     "Append one JSON line per job: status, wall time, rays, peak memory, output");
   batch->add_option("--shard", arguments.shard,
-                    "I/N: render only the jobs (frames count as jobs) whose index i has i % N == I, 0 <= I < N")
+                    "I/N: render only the jobs (frames count as jobs) whose index i has i % N == I, 0 <= I < N. "
+                    "auto: this Slurm array task's share (SLURM_ARRAY_TASK_ID of SLURM_ARRAY_TASK_COUNT); auto/N: "
+                    "of N tasks (Slurm's, or Kubernetes' JOB_COMPLETION_INDEX). auto splits the jobs into runs of "
+                    "consecutive jobs of about equal cost (pixels x samples, or --shard-costs), not by index")
       // Checked while the command line is parsed, so that a malformed shard is bad usage (exit 2).
       ->check(CLI::Validator(
           [](std::string& text) {
-            int index = 0, count = 1;
+            if (text == "auto") return std::string();
             try {
-              parse_shard(text, index, count);
+              if (text.rfind("auto/", 0) == 0) {
+                int count = 0, index = 0;
+                try {
+                  parse_index_of_count("0" + text.substr(4), index, count);
+                } catch (const std::invalid_argument&) {
+                  throw std::invalid_argument(fmt::format("'{}' is not auto/N with N >= 1", text));
+                }
+              } else {
+                int index = 0, count = 1;
+                parse_index_of_count(text, index, count);
+              }
             } catch (const std::invalid_argument& e) {
-              return std::string(e.what());
+              return std::string(e.what()) + " (" + kShardUsage + ")";
             }
             return std::string();
           },
-          "I/N"));
+          "I/N|auto|auto/N"));
+  batch->add_option("--shard-costs", arguments.shard_costs,
+                    "With --shard auto: a previous run's --log; each job's wall_s there is its cost (others are "
+                    "estimated from pixels x samples, scaled alike). Not the log this run appends to: every task "
+                    "must split the jobs alike")
+      ->check(CLI::ExistingFile);
   return batch;
 }
 
 int run_batch(const BatchArguments& arguments, const BatchHooks& hooks) {
-  int shard_index = 0, shard_count = 1;
-  try {
-    if (!arguments.shard.empty()) parse_shard(arguments.shard, shard_index, shard_count);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("--shard: ") + e.what());
-  }
+  ShardSlot slot;
+  if (!arguments.shard.empty()) slot = shard_slot(arguments.shard, [](const char* name) { return std::getenv(name); });
+  if (!arguments.shard_costs.empty() && !slot.balanced)
+    throw UsageError(std::string("--shard-costs: needs --shard auto or auto/N (") + kShardUsage + ")");
+  if (!arguments.shard_costs.empty() && !arguments.log_path.empty() && fs::exists(arguments.log_path) &&
+      fs::equivalent(arguments.shard_costs, arguments.log_path))
+    throw UsageError("--shard-costs " + arguments.shard_costs +
+                     ": is this run's --log; tasks that start later would read more lines and split the jobs "
+                     "otherwise (give a copy of a finished run's log)");
+  const int shard_index = slot.index, shard_count = slot.count;
   std::vector<Task> all = read_manifest(arguments.manifest);
+  std::vector<int> shard_of(all.size(), 0);
+  if (slot.balanced) {
+    shard_of = balance_shards(task_costs(all, hooks, arguments.shard_costs), shard_count);
+  } else {
+    for (size_t i = 0; i < all.size(); ++i) shard_of[i] = int(i % size_t(shard_count));
+  }
   std::vector<Task> tasks;
   for (size_t i = 0; i < all.size(); ++i)
-    if (int(i % size_t(shard_count)) == shard_index) tasks.push_back(std::move(all[i]));
+    if (shard_of[i] == shard_index) tasks.push_back(std::move(all[i]));
+  if (!arguments.shard.empty()) {
+    log_shard().shard = fmt::format("{}/{}", shard_index, shard_count);
+    log_shard().task = slot.task;
+    if (const char* restart = std::getenv("SLURM_RESTART_COUNT")) log_shard().restart = restart;
+  }
   std::unique_ptr<JsonLinesLog> log;
   if (!arguments.log_path.empty()) log = std::make_unique<JsonLinesLog>(arguments.log_path);
   if (tasks.empty()) {

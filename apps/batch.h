@@ -44,7 +44,11 @@ struct BatchArguments {
   std::string manifest;
   bool resume = false;
   std::string log_path;  // JSON lines, one per job; appended to
-  std::string shard;     // "I/N": only the jobs whose index i has i % N == I (0 <= I < N)
+  // "I/N": only the jobs whose index i has i % N == I (0 <= I < N). "auto" (Slurm's array task)
+  // or "auto/N" (also Kubernetes' JOB_COMPLETION_INDEX): this task's share of a split of the
+  // jobs into runs of about equal estimated cost (apps/scale_out.h).
+  std::string shard;
+  std::string shard_costs;  // a previous run's --log: each job's wall_s as its cost under --shard auto
 };
 
 // Adds the `batch` subcommand to `app`; the caller adds the setting overrides to it.
