@@ -79,9 +79,10 @@ int run_merge_command(const MergeCommandArguments& a) {
                                              t.image.full_height, first->path, first->image.full_width,
                                              first->image.full_height));
       // Every key that determines the pixels must agree: scene hash, inputs, settings, version.
-      std::set<std::string> keys;
-      for (const auto& [k, v] : attrs) keys.insert(k);
-      for (const auto& [k, v] : first->image.attributes) keys.insert(k);
+      // The scene's hash first: the likeliest difference, and the plainest to name.
+      std::vector<std::string> keys = {"durer:scene_hash"};
+      for (const auto& [k, v] : attrs) keys.push_back(k);
+      for (const auto& [k, v] : first->image.attributes) keys.push_back(k);
       for (const std::string& k : keys) {
         if (per_tile_keys().count(k)) continue;
         const auto mine = attrs.find(k), theirs = first->image.attributes.find(k);
