@@ -144,8 +144,8 @@ TEST_F(ErrorMessages, a_malformed_shard_is_bad_usage) {
 }
 
 TEST_F(ErrorMessages, help_for_an_unknown_command_is_an_error) {
-  expect_one_line_error("merge --help", 2, {"unknown command 'merge'"});
-  expect_one_line_error("merge", 2, {"unknown command 'merge'"});
+  expect_one_line_error("combine --help", 2, {"unknown command 'combine'"});
+  expect_one_line_error("combine", 2, {"unknown command 'combine'"});
 }
 
 // 4. A film larger than the machine is refused before the render, naming the keys.
