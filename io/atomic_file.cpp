@@ -5,7 +5,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
+#include <cstdint>
+#include <cstdio>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -77,14 +80,46 @@ bool process_is_running(long pid) {
   return ::kill(pid_t(pid), 0) == 0 || errno == EPERM;
 }
 
-// The pid in ".tmp-<pid>-<name>", or -1 when the name is not one of durer's temporaries.
-long temporary_owner(const std::string& name) {
+// This machine's tag in its temporaries' names: 8 hex digits of the FNV-1a hash of its host
+// name. On a file system that several machines share (a render farm's), a pid says whether
+// a process runs only on the machine that wrote the temporary.
+const std::string& host_tag() {
+  static const std::string tag = [] {
+    char name[256] = {};
+    if (::gethostname(name, sizeof name - 1) != 0) name[0] = '\0';
+    uint32_t h = 2166136261u;
+    for (const char* c = name; *c; ++c) h = (h ^ uint8_t(*c)) * 16777619u;
+    char hex[9];
+    std::snprintf(hex, sizeof hex, "%08x", h);
+    return std::string(hex);
+  }();
+  return tag;
+}
+
+// Whose temporary a name is: ".tmp-<pid>@<host tag>-<name>" (or, as older versions wrote it,
+// ".tmp-<pid>-<name>", with no host). pid -1 when the name is not one of durer's temporaries.
+struct TemporaryOwner {
+  long pid = -1;
+  std::string host;  // empty: not said
+};
+TemporaryOwner temporary_owner(const std::string& name) {
   const size_t prefix = std::strlen(kTemporaryPrefix);
-  if (name.compare(0, prefix, kTemporaryPrefix) != 0) return -1;
+  if (name.compare(0, prefix, kTemporaryPrefix) != 0) return {};
   size_t end = prefix;
   while (end < name.size() && end - prefix < 10 && name[end] >= '0' && name[end] <= '9') ++end;
-  if (end == prefix || end + 1 >= name.size() || name[end] != '-') return -1;
-  return std::stol(name.substr(prefix, end - prefix));
+  if (end == prefix || end + 1 >= name.size()) return {};
+  TemporaryOwner owner;
+  if (name[end] == '@') {
+    const size_t tag_end = end + 1 + 8;
+    if (tag_end + 1 >= name.size() || name[tag_end] != '-') return {};
+    for (size_t i = end + 1; i < tag_end; ++i)
+      if (!std::isxdigit(static_cast<unsigned char>(name[i]))) return {};
+    owner.host = name.substr(end + 1, 8);
+  } else if (name[end] != '-') {
+    return {};
+  }
+  owner.pid = std::stol(name.substr(prefix, end - prefix));
+  return owner;
 }
 
 void clean_folder_once(const fs::path& folder) {
@@ -117,7 +152,9 @@ bool write_fully(int fd, std::string_view bytes) {
 
 std::string temporary_path_for(const std::string& target) {
   const fs::path path(target);
-  return (folder_of(path) / (kTemporaryPrefix + std::to_string(::getpid()) + "-" + path.filename().string())).string();
+  return (folder_of(path) /
+          (kTemporaryPrefix + std::to_string(::getpid()) + "@" + host_tag() + "-" + path.filename().string()))
+      .string();
 }
 
 void write_file_atomically(const std::string& path, std::string_view bytes) {
@@ -165,14 +202,17 @@ int remove_stale_temporaries(const std::string& folder) {
   const auto now = fs::file_time_type::clock::now();
   for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
-    const long pid = temporary_owner(name);
+    const TemporaryOwner owner = temporary_owner(name);
+    const long pid = owner.pid;
     if (pid < 0) continue;
     std::error_code file_ec;
     if (!it->is_regular_file(file_ec) || file_ec) continue;
     const auto written = fs::last_write_time(it->path(), file_ec);
     if (file_ec) continue;
     const bool old = now - written > kStaleAge;
-    if (pid == long(::getpid()) && !old) continue;  // this process's own, being written
+    // Another machine's (its pid says nothing here), or this process's own, being written.
+    const bool elsewhere = !owner.host.empty() && owner.host != host_tag();
+    if ((elsewhere || pid == long(::getpid())) && !old) continue;
     if (old || !process_is_running(pid)) removed += fs::remove(it->path(), file_ec) ? 1 : 0;
   }
   return removed;

@@ -11,8 +11,9 @@
 
 namespace durer {
 
-// Where `target` is written before it is renamed: ".tmp-<pid>-<name>" in the target's folder
-// (the same file system, so the rename is atomic). The name keeps the target's extension last.
+// Where `target` is written before it is renamed: ".tmp-<pid>@<host>-<name>" in the target's
+// folder (the same file system, so the rename is atomic; <host> is 8 hex digits hashed from the
+// machine's name). The name keeps the target's extension last.
 std::string temporary_path_for(const std::string& target);
 
 // write() until every byte is out, across short writes and interrupted calls; false with errno
@@ -40,9 +41,10 @@ class PendingFile {
   bool committed_ = false;
 };
 
-// Removes durer's own temporaries that a killed run left in `folder`: names ".tmp-<pid>-..."
-// whose process no longer runs, or that are older than an hour (the pid may have been reused).
-// Other files are never touched. Runs once per folder in a process (the first write into it
+// Removes durer's own temporaries that a killed run left in `folder`: names ".tmp-<pid>@<host>-..."
+// (or ".tmp-<pid>-...") whose process no longer runs on this machine, or that are older than an
+// hour (the pid may have been reused). Another machine's temporary, on a shared file system,
+// goes only by its age: its pid may be running there. Other files are never touched. Runs once per folder in a process (the first write into it
 // calls it); returns how many files it removed.
 int remove_stale_temporaries(const std::string& folder);
 

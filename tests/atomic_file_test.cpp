@@ -118,6 +118,25 @@ TEST_F(AtomicFile, only_durers_own_temporaries_of_finished_or_old_processes_are_
                                                    ".tmp-" + dead + "-folder"}));
 }
 
+// On a file system that several machines share, another machine's temporary is left alone
+// however its pid fares here (that process may be writing it there), until it is an hour old;
+// this machine's, named by its host tag, goes by its pid as before.
+TEST_F(AtomicFile, another_machines_temporaries_are_removed_only_when_old) {
+  const std::string dead = std::to_string(finished_process());
+  const std::string mine = fs::path(durer::temporary_path_for((dir_ / "x.exr").string())).filename().string();
+  const std::string tag = mine.substr(mine.find('@') + 1, 8);
+  ASSERT_EQ(mine, ".tmp-" + std::to_string(getpid()) + "@" + tag + "-x.exr");
+  const std::string other = tag == "00000000" ? "00000001" : "00000000";
+  for (const std::string& name : {".tmp-" + dead + "@" + other + "-writing.exr", ".tmp-" + dead + "@" + other + "-old.exr",
+                                  ".tmp-" + dead + "@" + tag + "-mine.exr", ".tmp-" + dead + "@xyz-bad.exr"})
+    std::ofstream(dir_ / name) << "partial";
+  fs::last_write_time(dir_ / (".tmp-" + dead + "@" + other + "-old.exr"),
+                      fs::file_time_type::clock::now() - std::chrono::hours(2));
+  EXPECT_EQ(durer::remove_stale_temporaries(dir_.string()), 2);
+  EXPECT_EQ(files_in(dir_), (std::set<std::string>{".tmp-" + dead + "@" + other + "-writing.exr",
+                                                   ".tmp-" + dead + "@xyz-bad.exr"}));
+}
+
 TEST(EscapeInvalidUtf8, valid_text_is_unchanged_and_each_invalid_byte_is_written_as_hex) {
   using durer::escape_invalid_utf8;
   EXPECT_EQ(escape_invalid_utf8("D\xc3\xbcrer \xe2\x86\x92 \xf0\x9f\x8e\xa8"), "D\xc3\xbcrer \xe2\x86\x92 \xf0\x9f\x8e\xa8");
