@@ -43,7 +43,7 @@ case "${DURER_SLURM_STEP:-submit}" in
     array=${array%%;*}
     collect=$(sbatch --parsable --dependency="afterany:$array" --job-name=durer-batch-logs \
       --output="$logs/slurm-%j-logs.out" --chdir="$(pwd)" \
-      --export="ALL,DURER_SLURM_STEP=logs,DURER_LOGS=$logs" "$script")
+      --export="ALL,DURER_SLURM_STEP=logs,DURER_LOGS=$logs,DURER_TASK_COUNT=$tasks" "$script")
     collect=${collect%%;*}
     echo "durer-batch: array $array ($tasks tasks), logs job $collect -> $logs/batch.jsonl"
     ;;
@@ -57,7 +57,9 @@ case "${DURER_SLURM_STEP:-submit}" in
     # written to a temporary and renamed.
     out="$DURER_LOGS/batch.jsonl"
     : > "$out.tmp"
-    for f in $(ls "$DURER_LOGS"/task-*.jsonl 2>/dev/null | sort -t- -k2 -n); do cat "$f" >> "$out.tmp"; done
+    for ((i = 0; i < DURER_TASK_COUNT; i++)); do
+      if [ -f "$DURER_LOGS/task-$i.jsonl" ]; then cat "$DURER_LOGS/task-$i.jsonl" >> "$out.tmp"; fi
+    done
     mv "$out.tmp" "$out"
     echo "durer-batch: $(wc -l < "$out") log lines in $out"
     ;;
