@@ -35,7 +35,9 @@ const std::set<std::string>& readable_extensions() {
   static const std::set<std::string> kReadable = {
       "KHR_lights_punctual",     "KHR_materials_transmission", "KHR_materials_ior",
       "KHR_materials_volume",    "KHR_materials_dispersion",   "KHR_materials_emissive_strength",
-      "KHR_mesh_quantization",   "KHR_xmp",                    "KHR_xmp_json_ld"};
+      "KHR_mesh_quantization",   "KHR_xmp",                    "KHR_xmp_json_ld",
+      "KHR_materials_clearcoat", "KHR_materials_sheen",        "KHR_materials_specular",
+      "KHR_materials_iridescence", "KHR_materials_unlit"};
   return kReadable;
 }
 
@@ -44,7 +46,9 @@ const std::set<std::string>& mapped_extensions() {
   static const std::set<std::string> kMapped = {"KHR_lights_punctual", "KHR_materials_transmission",
                                                 "KHR_materials_ior", "KHR_materials_volume", "KHR_materials_dispersion",
                                                 "KHR_materials_emissive_strength", "KHR_mesh_quantization", "KHR_xmp",
-                                                "KHR_xmp_json_ld"};
+                                                "KHR_xmp_json_ld", "KHR_materials_clearcoat", "KHR_materials_sheen",
+                                                "KHR_materials_specular", "KHR_materials_iridescence",
+                                                "KHR_materials_unlit"};
   return kMapped;
 }
 
@@ -323,7 +327,11 @@ class MaterialReader {
         m.dispersion.abbe = 20.0f / dispersion;
       }
     }
-    if (!m.is_dielectric()) {
+    // The volume, the thin wall and dispersion matter wherever the material transmits. Its
+    // factors alone do not say where that is: a metallic-roughness texture multiplies the
+    // metallic factor (1 by default), so a texel of blue 0 makes a metallic-1 material glass.
+    const bool can_transmit = p.transmission > 0 && (p.metallic < 1.0f || m.metallic_roughness_texture);
+    if (!can_transmit) {
       m.thin_walled = false;
       m.absorption = Rgb(0.0f);
       m.dispersion = Dispersion{};
@@ -339,6 +347,88 @@ class MaterialReader {
         m.emission_texture = texture(g.emissiveTexture.index, g.emissiveTexture.texCoord,
                                      g.emissiveTexture.extensions, true, m.name);
     }
+
+    // The material extensions layered over the base (GltfLayers). A value of the wrong type
+    // or out of its range is an error naming the material and the key.
+    GltfLayers& layers = m.layers;
+    GltfLayers::Factors& lf = layers.factors;
+    const auto bad = [&](const std::string& extension, const char* key, const std::string& what) {
+      throw SceneError(path_, 0, "material '" + m.name + "': " + extension + "." + key + " must be " + what);
+    };
+    const auto scalar = [&](const tinygltf::Value& e, const std::string& extension, const char* key, float fallback,
+                            float lo, float hi) {
+      if (!e.Has(key)) return fallback;
+      const tinygltf::Value& v = e.Get(key);
+      const double x = v.IsNumber() ? v.GetNumberAsDouble() : NAN;
+      if (!(x >= lo && x <= hi))
+        bad(extension, key, fmt::format("a number in [{:g}, {:g}]", lo, hi));
+      return float(x);
+    };
+    const auto colour = [&](const tinygltf::Value& e, const std::string& extension, const char* key, Rgb fallback) {
+      if (!e.Has(key)) return fallback;
+      const tinygltf::Value& v = e.Get(key);
+      Rgb c;
+      if (!v.IsArray() || v.ArrayLen() != 3) bad(extension, key, "an array of 3 numbers in [0, 1]");
+      for (int i = 0; i < 3; ++i) {
+        const double x = v.Get(i).IsNumber() ? v.Get(i).GetNumberAsDouble() : NAN;
+        if (!(x >= 0 && x <= 1)) bad(extension, key, "an array of 3 numbers in [0, 1]");
+        c[i] = float(x);
+      }
+      return c;
+    };
+    if (const tinygltf::Value* e = extension(g.extensions, "KHR_materials_clearcoat")) {
+      const std::string x = "KHR_materials_clearcoat";
+      lf.clearcoat = scalar(*e, x, "clearcoatFactor", 0.0f, 0.0f, 1.0f);
+      lf.clearcoat_roughness = scalar(*e, x, "clearcoatRoughnessFactor", 0.0f, 0.0f, 1.0f);
+      layers.clearcoat_texture = texture_info(*e, "clearcoatTexture", false, m.name);
+      layers.clearcoat_roughness_texture = texture_info(*e, "clearcoatRoughnessTexture", false, m.name);
+      if (e->Has("clearcoatNormalTexture"))
+        warn_once("clearcoat normal maps are not applied; the coat uses the base's shading normal");
+    }
+    if (const tinygltf::Value* e = extension(g.extensions, "KHR_materials_sheen")) {
+      const std::string x = "KHR_materials_sheen";
+      lf.sheen_color = colour(*e, x, "sheenColorFactor", Rgb(0.0f));
+      lf.sheen_roughness = scalar(*e, x, "sheenRoughnessFactor", 0.0f, 0.0f, 1.0f);
+      layers.sheen_color_texture = texture_info(*e, "sheenColorTexture", true, m.name);
+      layers.sheen_roughness_texture = texture_info(*e, "sheenRoughnessTexture", false, m.name);
+    }
+    if (const tinygltf::Value* e = extension(g.extensions, "KHR_materials_specular")) {
+      const std::string x = "KHR_materials_specular";
+      lf.specular = scalar(*e, x, "specularFactor", 1.0f, 0.0f, 1.0f);
+      // The colour may exceed 1 (F0 = min(f0(ior) · colour, 1)); it must not be negative.
+      if (e->Has("specularColorFactor")) {
+        const tinygltf::Value& v = e->Get("specularColorFactor");
+        if (!v.IsArray() || v.ArrayLen() != 3) bad(x, "specularColorFactor", "an array of 3 numbers >= 0");
+        for (int i = 0; i < 3; ++i) {
+          const double c = v.Get(i).IsNumber() ? v.Get(i).GetNumberAsDouble() : NAN;
+          if (!(c >= 0 && std::isfinite(c))) bad(x, "specularColorFactor", "an array of 3 numbers >= 0");
+          lf.specular_color[i] = float(c);
+        }
+      }
+      layers.specular_texture = texture_info(*e, "specularTexture", false, m.name);
+      layers.specular_color_texture = texture_info(*e, "specularColorTexture", true, m.name);
+    }
+    if (const tinygltf::Value* e = extension(g.extensions, "KHR_materials_iridescence")) {
+      const std::string x = "KHR_materials_iridescence";
+      lf.iridescence = scalar(*e, x, "iridescenceFactor", 0.0f, 0.0f, 1.0f);
+      lf.iridescence_ior = scalar(*e, x, "iridescenceIor", 1.3f, 1.0f, 10.0f);
+      lf.iridescence_thickness_min = scalar(*e, x, "iridescenceThicknessMinimum", 100.0f, 0.0f, 1e5f);
+      lf.iridescence_thickness_max = scalar(*e, x, "iridescenceThicknessMaximum", 400.0f, 0.0f, 1e5f);
+      lf.iridescence_thickness = lf.iridescence_thickness_max;
+      layers.iridescence_texture = texture_info(*e, "iridescenceTexture", false, m.name);
+      layers.iridescence_thickness_texture = texture_info(*e, "iridescenceThicknessTexture", false, m.name);
+    }
+    if (extension(g.extensions, "KHR_materials_unlit")) {
+      // Unlit: the surface shows its base colour (times its texture) and scatters no light. It
+      // is emission of that colour, seen by every ray, on both sides where double-sided.
+      lf.unlit = true;
+      m.emission = p.base_color;
+      m.emission_texture = m.color_texture;
+      m.two_sided_emission = g.doubleSided;
+      unlit_phong(m);
+    }
+    if (can_transmit && !m.thin_walled && (lf.has_clearcoat() || lf.has_sheen() || lf.has_iridescence()))
+      warn_once("clearcoat, sheen and iridescence are not rendered on refracting (volume) glass");
 
     if (g.alphaMode == "MASK") {
       m.alpha_mode = AlphaMode::Mask;

@@ -35,6 +35,12 @@ void pbr_to_phong(const MetallicRoughness& p, Material& m) {
   }
 }
 
+void unlit_phong(Material& m) {
+  // KHR_materials_unlit: nothing of the Phong mapping scatters; the emission shows the colour.
+  m.kd = m.ks = m.transmittance = 0.0f;
+  m.glossy_exponent = m.transmission_glossy_exponent = 0.0f;
+}
+
 Material Material::at(float s, float t) const {
   // Field by field, leaving out the name and the textures: this runs at every textured hit,
   // and copying strings and shared pointers there would cost more than the lookups.
@@ -68,6 +74,7 @@ Material Material::at(float s, float t) const {
   r.alpha_cutoff = alpha_cutoff;
   r.from_pbr = from_pbr;
   r.pbr = pbr;
+  r.layers.factors = layers.factors;
   if (!textured()) return r;
   if (emission_texture) r.emission = emission * emission_texture->lookup(s, t).rgb;
   if (from_pbr) {
@@ -81,10 +88,29 @@ Material Material::at(float s, float t) const {
     if (transmission_texture) p.transmission *= transmission_texture->lookup(s, t).rgb.x;
     pbr_to_phong(p, r);
     r.pbr = p;
+    if (layers.textured()) r.layers.factors = layers.at(s, t);
+    if (r.layers.factors.unlit) unlit_phong(r);
   } else if (color_texture) {
     r.color = color * color_texture->lookup(s, t).rgb;
   }
   return r;
+}
+
+GltfLayers::Factors GltfLayers::at(float s, float t) const {
+  // Each extension's factor times its texture's channel, as the extensions define them.
+  Factors f = factors;
+  if (clearcoat_texture) f.clearcoat *= clearcoat_texture->lookup(s, t).rgb.x;
+  if (clearcoat_roughness_texture) f.clearcoat_roughness *= clearcoat_roughness_texture->lookup(s, t).rgb.y;
+  if (sheen_color_texture) f.sheen_color = f.sheen_color * sheen_color_texture->lookup(s, t).rgb;
+  if (sheen_roughness_texture) f.sheen_roughness *= sheen_roughness_texture->lookup(s, t).alpha;
+  if (specular_texture) f.specular *= specular_texture->lookup(s, t).alpha;
+  if (specular_color_texture) f.specular_color = f.specular_color * specular_color_texture->lookup(s, t).rgb;
+  if (iridescence_texture) f.iridescence *= iridescence_texture->lookup(s, t).rgb.x;
+  if (iridescence_thickness_texture) {
+    const float g = iridescence_thickness_texture->lookup(s, t).rgb.y;
+    f.iridescence_thickness = f.iridescence_thickness_min + (f.iridescence_thickness_max - f.iridescence_thickness_min) * g;
+  }
+  return f;
 }
 
 float Material::coverage(float s, float t) const {

@@ -22,6 +22,51 @@ struct MetallicRoughness {
   float transmission = 0.0f;  // KHR_materials_transmission's factor
 };
 
+// glTF's material extensions that layer over or modify the metallic-roughness base, as
+// factors already multiplied by their textures at a hit (Factors) and the textures themselves
+// (null where absent), read from KHR_materials_clearcoat, _sheen, _specular, _iridescence and
+// _unlit. Defaults leave the base material unchanged.
+struct GltfLayers {
+  struct Factors {
+    // KHR_materials_clearcoat: a GGX layer of index 1.5 over everything below it. The coat
+    // uses the base's shading normal (its own normal map is not read).
+    float clearcoat = 0.0f, clearcoat_roughness = 0.0f;  // weight; perceptual roughness
+    // KHR_materials_sheen: Charlie sheen (Estevez & Kulla 2017) with albedo scaling of the base.
+    Rgb sheen_color{0, 0, 0};
+    float sheen_roughness = 0.0f;  // perceptual: the distribution's alpha is its square
+    // KHR_materials_specular: the strength and the F0 colour of the dielectric's reflection.
+    float specular = 1.0f;
+    Rgb specular_color{1, 1, 1};
+    // KHR_materials_iridescence: a thin film of this index and thickness (nm) over the base.
+    float iridescence = 0.0f, iridescence_ior = 1.3f;
+    float iridescence_thickness_min = 100.0f, iridescence_thickness_max = 400.0f;
+    float iridescence_thickness = 400.0f;  // the thickness at the hit (the maximum untextured)
+    // KHR_materials_unlit: the surface shows its base colour and scatters nothing.
+    bool unlit = false;
+
+    bool has_clearcoat() const { return clearcoat > 0.0f; }
+    bool has_sheen() const { return sheen_color != Rgb(0.0f); }
+    bool has_specular() const { return specular != 1.0f || specular_color != Rgb(1.0f); }
+    bool has_iridescence() const { return iridescence > 0.0f && iridescence_thickness > 0.0f; }
+  };
+  Factors factors;
+  std::shared_ptr<const Texture> clearcoat_texture;            // R
+  std::shared_ptr<const Texture> clearcoat_roughness_texture;  // G
+  std::shared_ptr<const Texture> sheen_color_texture;          // RGB (sRGB)
+  std::shared_ptr<const Texture> sheen_roughness_texture;      // A
+  std::shared_ptr<const Texture> specular_texture;             // A
+  std::shared_ptr<const Texture> specular_color_texture;       // RGB (sRGB)
+  std::shared_ptr<const Texture> iridescence_texture;          // R
+  std::shared_ptr<const Texture> iridescence_thickness_texture;  // G: mix(min, max, G)
+
+  bool textured() const {
+    return clearcoat_texture || clearcoat_roughness_texture || sheen_color_texture || sheen_roughness_texture ||
+           specular_texture || specular_color_texture || iridescence_texture || iridescence_thickness_texture;
+  }
+  // The factors with the textures looked up at (s, t) multiplied in.
+  Factors at(float s, float t) const;
+};
+
 // Which scattering model a material's parameters describe, and so which BSDF shades it.
 //  - NffPhong: NFF's `f` record with the SPD's meaning (Haines 1987; Whitted 1980): the diffuse
 //    term is Kd C cos θ with no 1/π, the highlight Ks cos^n. Not a physical model: NFF files
@@ -90,6 +135,7 @@ struct Material {
   std::shared_ptr<const Texture> emission_texture;  // multiplies `emission`
   bool from_pbr = false;
   MetallicRoughness pbr;
+  GltfLayers layers;  // glTF material extensions over the metallic-roughness base
 
   bool is_dielectric() const { return transmittance > 0.0f; }
   // Whether the diffuse term carries Lambert's 1/π: every model but NFF's.
@@ -97,7 +143,8 @@ struct Material {
   bool is_dispersive() const { return is_dielectric() && dispersion.dispersive(); }
   bool absorbs() const { return absorption != Rgb(0.0f); }
   bool textured() const {
-    return color_texture || metallic_roughness_texture || transmission_texture || emission_texture;
+    return color_texture || metallic_roughness_texture || transmission_texture || emission_texture ||
+           layers.textured();
   }
   bool has_holes() const { return alpha_mode != AlphaMode::Opaque; }
 
@@ -111,5 +158,8 @@ struct Material {
 // (README "glTF materials"); it sets colour, kd, ks, specular colour, shininess, the glossy
 // exponents and the transmission weight and tint of `m` from `p`.
 void pbr_to_phong(const MetallicRoughness& p, Material& m);
+// What KHR_materials_unlit makes of the Phong parameters: no diffuse, highlight, mirror or
+// transmission (the material's emission carries its base colour).
+void unlit_phong(Material& m);
 
 }  // namespace durer

@@ -11,6 +11,7 @@ add_library(durer_shading STATIC
   shadow_rays.cpp
   integrators.cpp
   spectrum.cpp
+  thin_film.cpp
   whitted_integrator.cpp
 )
 target_link_libraries(durer_shading PUBLIC durer_renderer)

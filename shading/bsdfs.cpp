@@ -5,6 +5,7 @@
 
 #include "renderer/sampling.h"
 #include "shading/optics.h"
+#include "shading/spectrum.h"
 
 namespace durer {
 
@@ -335,7 +336,7 @@ std::optional<BSDFSample> DielectricBSDF::sample(const Vec3& wo_world, float uc,
 // ---- glTF 2.0 metallic-roughness ----
 
 GltfBSDF::GltfBSDF(const Frame& frame, const Rgb& base_color, float metallic, float roughness, float ior,
-                   float transmission)
+                   float transmission, const GltfLayers::Factors& layers)
     : frame_(frame),
       base_(clamp01(base_color.x), clamp01(base_color.y), clamp01(base_color.z)),
       metallic_(clamp01(metallic)),
@@ -346,53 +347,180 @@ GltfBSDF::GltfBSDF(const Frame& frame, const Rgb& base_color, float metallic, fl
   if (std::isfinite(ior) && ior >= 1.0f) {
     const float r = (ior - 1.0f) / (ior + 1.0f);
     f0_ = r * r;
+  } else {
+    ior = 1.5f;
+  }
+  specular_f0_ = Rgb(f0_);
+  unlit_ = layers.unlit;
+  if (layers.has_specular()) {
+    layered_specular_ = true;
+    specular_weight_ = clamp01(layers.specular);
+    const Rgb c = layers.specular_color;
+    specular_f0_ = Rgb(std::min(1.0f, f0_ * std::max(0.0f, c.x)), std::min(1.0f, f0_ * std::max(0.0f, c.y)),
+                       std::min(1.0f, f0_ * std::max(0.0f, c.z)));
+    if (!is_finite(specular_f0_)) specular_f0_ = Rgb(f0_);
+  }
+  if (layers.has_iridescence() && std::isfinite(layers.iridescence_thickness)) {
+    film_ = true;
+    iridescence_ = clamp01(layers.iridescence);
+    film_ior_ = std::isfinite(layers.iridescence_ior) ? std::max(1.0f, layers.iridescence_ior) : 1.3f;
+    film_thickness_ = std::max(0.0f, layers.iridescence_thickness);
+    const ThinFilmQuadrature& q = ThinFilmQuadrature::instance();
+    const RgbToSpectrum* up = metallic_ > 0 ? &RgbToSpectrum::instance() : nullptr;
+    const Vec3 coefficients = up ? up->coefficients(base_) : Vec3(0.0f);
+    for (int k = 0; k < ThinFilmQuadrature::kSamples; ++k) {
+      dielectric_substrate_[k] = ior;
+      if (up) {
+        // The metal's F0 at this wavelength: its base colour as a smooth spectrum.
+        const float l = q.lambda[k];
+        const float f0 = coefficients.x * up->band(0, l) + coefficients.y * up->band(1, l) + coefficients.z * up->band(2, l);
+        metal_substrate_[k] = ior_from_f0(f0);
+      }
+    }
+  }
+  if (layers.has_sheen()) {
+    sheen_ = true;
+    sheen_color_ = Rgb(clamp01(layers.sheen_color.x), clamp01(layers.sheen_color.y), clamp01(layers.sheen_color.z));
+    sheen_max_ = max_component(sheen_color_);
+    sheen_lobe_ = CharlieSheen(layers.sheen_roughness);
+    sheen_ = sheen_max_ > 0;
+  }
+  if (layers.has_clearcoat()) {
+    coat_ = true;
+    coat_weight_ = clamp01(layers.clearcoat);
+    const float r = clamp01(layers.clearcoat_roughness);
+    coat_distribution_ = TrowbridgeReitz(r * r);
+    coat_ = coat_weight_ > 0;
   }
 }
 
+Rgb GltfBSDF::dielectric_fresnel(float cos_theta) const {
+  const float fw = schlick_weight(cos_theta);
+  Rgb f = specular_f0_ + (Rgb(1.0f) - specular_f0_) * fw;
+  if (film_ && iridescence_ > 0) {
+    const Rgb film = thin_film_rgb(cos_theta, film_ior_, dielectric_substrate_, film_thickness_);
+    f = f + (film - f) * iridescence_;
+  }
+  return f;
+}
+
+Rgb GltfBSDF::metal_fresnel(float cos_theta) const {
+  Rgb f = base_ + (Rgb(1.0f) - base_) * schlick_weight(cos_theta);
+  if (film_ && iridescence_ > 0) {
+    const Rgb film = thin_film_rgb(cos_theta, film_ior_, metal_substrate_, film_thickness_);
+    f = f + (film - f) * iridescence_;
+  }
+  return f;
+}
+
+float GltfBSDF::coat_fresnel(float cos_o) const { return 0.04f + 0.96f * schlick_weight(cos_o); }
+
+float GltfBSDF::base_scale(float cos_o, float cos_i) const {
+  float s = 1.0f;
+  if (sheen_)
+    s = std::min(1.0f - sheen_max_ * std::min(1.0f, sheen_lobe_.albedo(cos_o)),
+                 1.0f - sheen_max_ * std::min(1.0f, sheen_lobe_.albedo(cos_i)));
+  if (coat_) s *= 1.0f - coat_weight_ * coat_fresnel(cos_o);
+  return std::max(0.0f, s);
+}
+
 uint8_t GltfBSDF::lobes() const {
+  if (unlit_) return 0;
   const uint8_t kind = smooth() ? kLobeSpecular : kLobeGlossy;
   uint8_t l = kLobeReflection | kind;
   if (metallic_ < 1 && transmission_ < 1 && luminance(base_) > 0) l |= kLobeDiffuse;
   if (metallic_ < 1 && transmission_ > 0 && luminance(base_) > 0) l |= kLobeTransmission | kind;
+  if (sheen_) l |= kLobeReflection | kLobeGlossy;
+  if (coat_) l |= kLobeReflection | (coat_smooth() ? kLobeSpecular : kLobeGlossy);
   return l;
 }
 
 GltfBSDF::LobeWeights GltfBSDF::lobe_weights(const Vec3& wo) const {
   // Each lobe's albedo estimated with Schlick's F at the macro normal; a lobe that exists keeps
   // at least 1% so that every direction eval() reaches has a positive pdf.
-  const float fw = schlick_weight(wo.z);
-  const float fd = f0_ + (1.0f - f0_) * fw;
-  const float fm = luminance(base_ + (Rgb(1.0f) - base_) * fw);
-  const float base = luminance(base_);
   LobeWeights w;
+  if (unlit_) return w;
+  // The layers' estimates cost a film evaluation or two: kept for the last N·V asked (an
+  // integrator asks for one wo, through sample() and pdf(), many times).
+  const bool layered = film_ || sheen_ || coat_;
+  if (layered && wo.z == cached_cos_) return cached_weights_;
+  const float fw = schlick_weight(wo.z);
+  float fd = f0_ + (1.0f - f0_) * fw;
+  float fd_max = fd;
+  if ((layered_specular_ || film_) && metallic_ < 1) {
+    const Rgb f = dielectric_fresnel(wo.z);
+    fd = specular_weight_ * luminance(f);
+    fd_max = specular_weight_ * max_component(f);
+  }
+  const float fm = luminance(film_ && metallic_ > 0 ? metal_fresnel(wo.z) : base_ + (Rgb(1.0f) - base_) * fw);
+  const float base = luminance(base_);
   w.specular = std::max(0.01f, (1.0f - metallic_) * fd + metallic_ * fm);
   if (metallic_ < 1 && transmission_ < 1 && base > 0)
-    w.diffuse = std::max(0.01f, (1.0f - metallic_) * (1.0f - fd) * (1.0f - transmission_) * base);
+    w.diffuse = std::max(0.01f, (1.0f - metallic_) * (1.0f - fd_max) * (1.0f - transmission_) * base);
   if (metallic_ < 1 && transmission_ > 0 && base > 0)
-    w.transmission = std::max(0.01f, (1.0f - metallic_) * (1.0f - fd) * transmission_ * base);
-  const float total = w.diffuse + w.specular + w.transmission;
+    w.transmission = std::max(0.01f, (1.0f - metallic_) * (1.0f - fd_max) * transmission_ * base);
+  if (sheen_ || coat_) {
+    // The base's share is what the layers above leave of it at N·V.
+    const float scale = base_scale(wo.z, wo.z);
+    w.specular *= scale;
+    w.diffuse *= scale;
+    w.transmission *= scale;
+    const float coat_left = coat_ ? 1.0f - coat_weight_ * coat_fresnel(wo.z) : 1.0f;
+    if (sheen_)
+      w.sheen = std::max(0.01f, coat_left * luminance(sheen_color_) * std::min(1.0f, sheen_lobe_.albedo(wo.z)));
+    if (coat_) w.coat = std::max(0.01f, coat_weight_ * coat_fresnel(wo.z));
+  }
+  const float total = w.diffuse + w.specular + w.transmission + w.sheen + w.coat;
   w.diffuse /= total;
   w.specular /= total;
   w.transmission /= total;
+  w.sheen /= total;
+  w.coat /= total;
+  if (layered) {
+    cached_cos_ = wo.z;
+    cached_weights_ = w;
+  }
   return w;
 }
 
 Rgb GltfBSDF::eval_local(const Vec3& wo, const Vec3& wi, uint8_t which) const {
-  if (!(wo.z > 0) || wi.z == 0 || !is_finite(wi)) return Rgb(0.0f);
+  if (unlit_ || !(wo.z > 0) || wi.z == 0 || !is_finite(wi)) return Rgb(0.0f);
+  const bool extended = layered_specular_ || film_;
   if (wi.z > 0) {
     const Vec3 h = normalize(wo + wi);
-    const float fw = schlick_weight(std::fabs(dot(wo, h)));
-    const float fd = f0_ + (1.0f - f0_) * fw;
+    const float c = std::fabs(dot(wo, h));
+    const float fw = schlick_weight(c);
+    float fd = f0_ + (1.0f - f0_) * fw;
+    Rgb fd_rgb(fd);
+    if (extended && metallic_ < 1) {
+      fd_rgb = dielectric_fresnel(c) * specular_weight_;
+      fd = max_component(fd_rgb);
+    }
     Rgb f(0.0f);
     if (includes(which, kLobeDiffuse, kLobeReflection))
       f += base_ * ((1.0f - metallic_) * (1.0f - transmission_) * (1.0f - fd) / kPi);
     if (!smooth() && includes(which, kLobeGlossy, kLobeReflection)) {
       // specular_brdf = V D with V = G2 / (4 |N·L| |N·V|).
       const float spec = distribution_.D(h) * distribution_.G2(wo, wi) / (4.0f * wo.z * wi.z);
-      const Rgb fm = base_ + (Rgb(1.0f) - base_) * fw;
-      f += (Rgb((1.0f - metallic_) * fd) + fm * metallic_) * spec;
+      const Rgb fm = film_ && metallic_ > 0 ? metal_fresnel(c) : base_ + (Rgb(1.0f) - base_) * fw;
+      f += (fd_rgb * (1.0f - metallic_) + fm * metallic_) * spec;
     }
     f = f * wi.z;
+    if (sheen_ || coat_) {
+      f = f * base_scale(wo.z, wi.z);
+      if (includes(which, kLobeGlossy, kLobeReflection)) {
+        const float coat_left = coat_ ? 1.0f - coat_weight_ * coat_fresnel(wo.z) : 1.0f;
+        if (sheen_) {
+          // The lobe kept to an albedo of at most 1 (CharlieSheen::albedo), symmetrically.
+          const float norm = std::max(1.0f, std::max(sheen_lobe_.albedo(wo.z), sheen_lobe_.albedo(wi.z)));
+          f += sheen_color_ * (coat_left * sheen_lobe_.eval(wo, wi) / norm);
+        }
+        if (coat_ && !coat_smooth()) {
+          const float coat = coat_distribution_.D(h) * coat_distribution_.G2(wo, wi) / (4.0f * wo.z);
+          f += Rgb(coat_weight_ * coat_fresnel(wo.z) * coat);
+        }
+      }
+    }
     return is_finite(f) ? f : Rgb(0.0f);
   }
   if (smooth() || transmission_ <= 0 || metallic_ >= 1 || !includes(which, kLobeGlossy, kLobeTransmission))
@@ -400,23 +528,24 @@ Rgb GltfBSDF::eval_local(const Vec3& wo, const Vec3& wi, uint8_t which) const {
   // KHR_materials_transmission, thin-walled: the specular BRDF of L mirrored to V's side.
   const Vec3 l(wi.x, wi.y, -wi.z);
   const Vec3 h = normalize(wo + l);
-  const float fd = f0_ + (1.0f - f0_) * schlick_weight(std::fabs(dot(wo, h)));
+  const float c = std::fabs(dot(wo, h));
+  const float fd = extended ? specular_weight_ * max_component(dielectric_fresnel(c)) : f0_ + (1.0f - f0_) * schlick_weight(c);
   const float btdf = distribution_.D(h) * distribution_.G2(wo, l) / (4.0f * wo.z * l.z);
-  const Rgb f = base_ * ((1.0f - metallic_) * (1.0f - fd) * transmission_ * btdf * l.z);
+  Rgb f = base_ * ((1.0f - metallic_) * (1.0f - fd) * transmission_ * btdf * l.z);
+  if (sheen_ || coat_) f = f * base_scale(wo.z, l.z);
   return is_finite(f) ? f : Rgb(0.0f);
 }
 
 float GltfBSDF::pdf_local(const Vec3& wo, const Vec3& wi) const {
-  if (!(wo.z > 0) || wi.z == 0 || !is_finite(wi)) return 0.0f;
+  if (unlit_ || !(wo.z > 0) || wi.z == 0 || !is_finite(wi)) return 0.0f;
   const LobeWeights w = lobe_weights(wo);
   float p = 0;
   if (wi.z > 0) {
-    p = w.diffuse * wi.z / kPi;
-    if (!smooth()) {
-      const Vec3 h = normalize(wo + wi);
-      const float c = dot(wo, h);
-      if (c > 0) p += w.specular * distribution_.D_visible(wo, h) / (4.0f * c);
-    }
+    p = (w.diffuse + w.sheen) * wi.z / kPi;
+    const Vec3 h = normalize(wo + wi);
+    const float c = dot(wo, h);
+    if (!smooth() && c > 0) p += w.specular * distribution_.D_visible(wo, h) / (4.0f * c);
+    if (coat_ && !coat_smooth() && c > 0) p += w.coat * coat_distribution_.D_visible(wo, h) / (4.0f * c);
   } else if (!smooth() && w.transmission > 0) {
     const Vec3 l(wi.x, wi.y, -wi.z);
     const Vec3 h = normalize(wo + l);
@@ -435,25 +564,47 @@ float GltfBSDF::pdf(const Vec3& wo, const Vec3& wi) const {
 }
 
 std::optional<BSDFSample> GltfBSDF::sample(const Vec3& wo_world, float uc, float u1, float u2) const {
+  if (unlit_) return std::nullopt;
   const Vec3 wo = frame_.to_local(wo_world);
   if (!(wo.z > 0)) return std::nullopt;
   const LobeWeights w = lobe_weights(wo);
   Vec3 wi;
   uint8_t lobe;
+  // The lobes in the order diffuse, sheen, coat, specular, transmission along uc.
   const bool diffuse = uc < w.diffuse;
-  const bool specular = !diffuse && (uc < w.diffuse + w.specular || w.transmission <= 0);
-  if (diffuse) {
+  const bool sheen = !diffuse && uc < w.diffuse + w.sheen;
+  const bool coat = !diffuse && !sheen && uc < w.diffuse + w.sheen + w.coat;
+  const bool specular = !diffuse && !sheen && !coat &&
+                        (uc < w.diffuse + w.sheen + w.coat + w.specular || w.transmission <= 0);
+  if (diffuse || sheen) {
     wi = cosine_hemisphere(u1, u2);
-    lobe = kLobeReflection | kLobeDiffuse;
+    lobe = kLobeReflection | (diffuse ? kLobeDiffuse : kLobeGlossy);
+  } else if (coat) {
+    if (coat_smooth()) {
+      // The coat's mirror: c F_c of the light, whatever lies below.
+      const float reflectance = coat_weight_ * coat_fresnel(wo.z);
+      return delta_sample(frame_.to_world(mirror_local(wo)), w.coat, Rgb(reflectance / w.coat), kLobeReflection);
+    }
+    const Vec3 wm = coat_distribution_.sample_visible(wo, u1, u2);
+    const float c = dot(wo, wm);
+    if (!(c > 0)) return std::nullopt;
+    wi = wm * (2.0f * c) - wo;
+    if (!(wi.z > 0)) return std::nullopt;
+    lobe = kLobeReflection | kLobeGlossy;
   } else if (smooth()) {
-    // The delta lobes: a mirror (H = N, so V·H = cos theta_o) or straight through the sheet.
+    // The delta lobes: a mirror (H = N, so V·H = cos theta_o) or straight through the sheet,
+    // under what the layers above leave of them (the mirror's L makes the same angle as V).
     const float fw = schlick_weight(wo.z);
-    const float fd = f0_ + (1.0f - f0_) * fw;
+    Rgb fd_rgb(f0_ + (1.0f - f0_) * fw);
+    if ((layered_specular_ || film_) && metallic_ < 1) fd_rgb = dielectric_fresnel(wo.z) * specular_weight_;
+    const float scale = base_scale(wo.z, wo.z);
     if (specular) {
-      const Rgb reflectance = Rgb((1.0f - metallic_) * fd) + (base_ + (Rgb(1.0f) - base_) * fw) * metallic_;
+      const Rgb fm = film_ && metallic_ > 0 ? metal_fresnel(wo.z) : base_ + (Rgb(1.0f) - base_) * fw;
+      const Rgb reflectance = (fd_rgb * (1.0f - metallic_) + fm * metallic_) * scale;
       return delta_sample(frame_.to_world(mirror_local(wo)), w.specular, reflectance / w.specular, kLobeReflection);
     }
-    const Rgb transmittance = base_ * ((1.0f - metallic_) * (1.0f - fd) * transmission_);
+    const Rgb transmittance =
+        base_ * ((1.0f - metallic_) * (1.0f - max_component(fd_rgb)) * transmission_ * scale);
     return delta_sample(-wo_world, w.transmission, transmittance / w.transmission, kLobeTransmission);
   } else {
     const Vec3 wm = distribution_.sample_visible(wo, u1, u2);

@@ -20,6 +20,7 @@
 #include "renderer/vector.h"
 #include "shading/bsdf.h"
 #include "shading/microfacet.h"
+#include "shading/thin_film.h"
 
 namespace durer {
 
@@ -142,32 +143,77 @@ class DielectricBSDF final : public BSDF {
 // base_color, with F evaluated at that mirrored pair's half vector. frame.n lies on wo's side.
 // With roughness below sqrt(1e-3) (alpha < 1e-3) the specular reflection and transmission
 // are delta lobes (a mirror, and straight-through transmission).
-// Sampling picks diffuse, specular reflection or transmission in proportion to estimates of
-// their albedos (Schlick's F at N·V), then draws the lobe's direction (cosine; visible normals).
+//
+// The material extensions (GltfLayers::Factors), in the order the extensions stack them:
+// - KHR_materials_specular: the dielectric's F0 becomes min(F0(ior) specular_color, 1) and
+//   fresnel_mix becomes (1 − s max(F)) base + s F layer, s the specular weight.
+// - KHR_materials_iridescence: a thin film (shading/thin_film.h) whose Airy reflectance at
+//   |V·H| replaces Schlick's F by mix(F, F_film, iridescence) in both the dielectric (the
+//   film over a substrate of index ior) and the metal (over the index that gives F0 =
+//   base_color, per wavelength of its spectrum).
+// - KHR_materials_sheen: sheen_brdf + base · min(1 − max(C) E(N·V), 1 − max(C) E(N·L)), with
+//   the Charlie lobe C D V (CharlieSheen) and E its directional albedo. Where E exceeds 1
+//   (grazing angles, low roughness) the lobe is divided by max(1, E(N·V), E(N·L)) and E
+//   read as min(E, 1), so that the layer never returns more light than it receives.
+// - KHR_materials_clearcoat: fresnel_coat = mix(base, coat_brdf, c F_c), coat_brdf the GGX
+//   D V of the coat's roughness and F_c Schlick's of index 1.5 at N·V (the extension's
+//   definition; it conserves energy, since the coat reflects at most c F_c and the base gets
+//   1 − c F_c). The coat uses the base's shading normal: its own normal map is not read.
+// - KHR_materials_unlit: no lobes at all (the material's emission shows its base colour).
+//
+// Sampling picks diffuse, specular reflection, transmission, sheen or coat in proportion to
+// estimates of their albedos at N·V, then draws the lobe's direction (cosine for diffuse and
+// sheen; visible normals for the GGX lobes); a sample's weight is the whole eval over the
+// whole pdf, whichever lobe drew it.
 class GltfBSDF final : public BSDF {
  public:
   // base_color in [0, 1] per channel (linear), metallic, roughness (perceptual: alpha =
   // roughness²) and transmission clamped to [0, 1]; an ior below 1 or not finite reads as 1.5.
   GltfBSDF(const Frame& frame, const Rgb& base_color, float metallic, float roughness, float ior = 1.5f,
-           float transmission = 0.0f);
+           float transmission = 0.0f, const GltfLayers::Factors& layers = GltfLayers::Factors{});
   uint8_t lobes() const override;
   Rgb eval(const Vec3& wo, const Vec3& wi, uint8_t which = kLobeAll) const override;
   std::optional<BSDFSample> sample(const Vec3& wo, float uc, float u1, float u2) const override;
   float pdf(const Vec3& wo, const Vec3& wi) const override;
 
+  // The Fresnel reflectance of the dielectric and of the metal base at |V·H| = cos_theta
+  // (Schlick's, modulated by the specular and iridescence extensions).
+  Rgb dielectric_fresnel(float cos_theta) const;
+  Rgb metal_fresnel(float cos_theta) const;
+
  private:
   struct LobeWeights {
-    float diffuse = 0, specular = 0, transmission = 0;  // probabilities, summing to 1 (or all 0)
+    // probabilities, summing to 1 (or all 0)
+    float diffuse = 0, specular = 0, transmission = 0, sheen = 0, coat = 0;
   };
   LobeWeights lobe_weights(const Vec3& wo_local) const;
   Rgb eval_local(const Vec3& wo, const Vec3& wi, uint8_t which) const;
   float pdf_local(const Vec3& wo, const Vec3& wi) const;
   bool smooth() const { return distribution_.effectively_smooth(); }
+  bool coat_smooth() const { return coat_distribution_.effectively_smooth(); }
+  // What the layers above the base leave of it: the sheen's albedo scaling for cos_o and
+  // cos_i, times the coat's 1 − c F_c(cos_o).
+  float base_scale(float cos_o, float cos_i) const;
+  float coat_fresnel(float cos_o) const;
 
   Frame frame_;
   Rgb base_;
   float metallic_, transmission_, f0_;
   TrowbridgeReitz distribution_;
+  // The extensions (defaults: none).
+  bool unlit_ = false, layered_specular_ = false, film_ = false, sheen_ = false, coat_ = false;
+  float specular_weight_ = 1.0f;
+  Rgb specular_f0_{0.04f, 0.04f, 0.04f};  // min(F0(ior) specular_color, 1)
+  float iridescence_ = 0, film_ior_ = 1.3f, film_thickness_ = 0;
+  float dielectric_substrate_[ThinFilmQuadrature::kSamples] = {};  // ior at each wavelength
+  float metal_substrate_[ThinFilmQuadrature::kSamples] = {};       // ior_from_f0(base colour's spectrum)
+  Rgb sheen_color_{0, 0, 0};
+  float sheen_max_ = 0;
+  CharlieSheen sheen_lobe_{1.0f};
+  float coat_weight_ = 0;
+  TrowbridgeReitz coat_distribution_{0.0f};
+  mutable float cached_cos_ = -1.0f;  // lobe_weights' last N·V (a BSDF serves one thread)
+  mutable LobeWeights cached_weights_;
 };
 
 }  // namespace durer

@@ -39,14 +39,16 @@ const BSDF& make_bsdf(const Material& m, const Hit& hit, const Vec3& wo, float e
                                              m.transmission_color, m.thin_walled);
     case MaterialModel::Gltf: {
       const MetallicRoughness& p = m.pbr;
+      const GltfLayers::Factors& layers = m.layers.factors;
       // Transmission into a volume (KHR_materials_volume) refracts: the rough dielectric of
       // the base's roughness, tinted by the base colour, with the medium behind it. The thin
       // walled transmission of KHR_materials_transmission alone is GltfBSDF's own lobe.
-      if (p.transmission > 0 && !m.thin_walled && p.metallic < 1e-3f)
+      // (Clearcoat, sheen and iridescence are not rendered on it; the reader warns.)
+      if (p.transmission > 0 && !m.thin_walled && p.metallic < 1e-3f && !layers.unlit)
         return storage.emplace<DielectricBSDF>(Frame::from_normal(front_normal(hit)), eta,
                                                p.roughness * p.roughness, p.base_color, false);
       return storage.emplace<GltfBSDF>(Frame::from_normal(n), p.base_color, p.metallic, p.roughness, m.ior,
-                                       p.transmission);
+                                       p.transmission, layers);
     }
   }
   return storage.emplace<PhongBSDF>(m, n, 1.0f);

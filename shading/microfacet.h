@@ -7,6 +7,8 @@
 // Normals", JCGT 7(4) 2018).
 #pragma once
 
+#include <cmath>
+
 #include "renderer/vector.h"
 
 namespace durer {
@@ -47,6 +49,42 @@ class TrowbridgeReitz {
 
  private:
   float alpha_x_, alpha_y_;
+};
+
+}  // namespace durer
+
+namespace durer {
+
+// The "Charlie" sheen of Estevez & Kulla, "Production Friendly Microfacet Sheen BRDF"
+// (Sony Pictures Imageworks, 2017), as KHR_materials_sheen uses it: the normal distribution
+//   D(wm) = (2 + 1/alpha) sin(theta_m)^(1/alpha) / (2 pi),  alpha = roughness²,
+// and its height-correlated visibility V = 1 / ((1 + Lambda(wo) + Lambda(wi)) 4 cos_o cos_i),
+// with the paper's fit of Lambda (§3: L(x) = a / (1 + b x^c) + d x + e, its parameters for
+// alpha 0 and 1 mixed by (1 − alpha)², Lambda = exp(L(cos)) below cos 0.5 and
+// exp(2 L(0.5) − L(1 − cos)) above). Roughness is clamped to [0.07, 1]: below, the lobe is
+// narrower than float precision follows at grazing angles.
+class CharlieSheen {
+ public:
+  explicit CharlieSheen(float roughness);
+  float roughness() const { return roughness_; }
+  // D per steradian of microfacet normals, for the cosine of the normal with the surface's.
+  float D(float cos_m) const;
+  // Lambda of a direction with this cosine with the surface normal (|cos| is used).
+  float lambda(float cos_theta) const;
+  // D V |cos_i| for local directions on the upper side (0 otherwise): the sheen lobe of a
+  // sheen colour of 1, times the foreshortening.
+  float eval(const Vec3& wo, const Vec3& wi) const;
+  // The lobe's directional albedo E(cos_o) = ∫ D V cos_i dwi, from a table over roughness and
+  // sqrt(cos_o) computed by quadrature of eval() on first use and interpolated bilinearly (the
+  // albedo scaling of KHR_materials_sheen). With the fitted Lambda it exceeds 1 at grazing
+  // angles for low roughness (about 1.7 at cos_o 0.03, roughness 0.07): GltfBSDF divides the
+  // lobe by max(1, E(cos_o), E(cos_i)).
+  float albedo(float cos_o) const;
+
+ private:
+  float L(float x) const { return a_ / (1.0f + b_ * std::pow(x, c_)) + d_ * x + e_; }
+  float roughness_, inv_alpha_;
+  float a_, b_, c_, d_, e_;
 };
 
 }  // namespace durer
