@@ -46,6 +46,15 @@ class BSDF {
   virtual std::optional<BSDFSample> sample(const Vec3& wo, float uc, float u1, float u2) const = 0;
   // The pdf per steradian with which sample() draws wi (its non-delta lobes).
   virtual float pdf(const Vec3& wo, const Vec3& wi) const = 0;
+
+  // Spectral rendering: eval() at each of the n wavelengths lambda (nm) into out, for a BSDF
+  // whose dependence on wavelength its RGB value does not carry (a thin film's interference).
+  // False, writing nothing, for the others: the integrator then upsamples the RGB value.
+  virtual bool eval_spectral(const Vec3&, const Vec3&, const float*, int, float*) const { return false; }
+  // The same for the weight of a sample that sample() returned for wo.
+  virtual bool sample_weight_spectral(const Vec3&, const BSDFSample&, const float*, int, float*) const {
+    return false;
+  }
 };
 
 // NFF's material (Haines, SPD 3.9) and Whitted's shading as a BSDF, with their meaning kept:

@@ -378,6 +378,13 @@ GltfBSDF::GltfBSDF(const Frame& frame, const Rgb& base_color, float metallic, fl
       }
     }
   }
+  if (film_) {
+    const RgbToSpectrum& up = RgbToSpectrum::instance();
+    base_coefficients_ = up.coefficients(base_);
+    f0_coefficients_ = up.coefficients(specular_f0_);
+    sheen_coefficients_ = up.coefficients(Rgb(clamp01(layers.sheen_color.x), clamp01(layers.sheen_color.y),
+                                              clamp01(layers.sheen_color.z)));
+  }
   if (layers.has_sheen()) {
     sheen_ = true;
     sheen_color_ = Rgb(clamp01(layers.sheen_color.x), clamp01(layers.sheen_color.y), clamp01(layers.sheen_color.z));
@@ -422,6 +429,123 @@ float GltfBSDF::base_scale(float cos_o, float cos_i) const {
                  1.0f - sheen_max_ * std::min(1.0f, sheen_lobe_.albedo(cos_i)));
   if (coat_) s *= 1.0f - coat_weight_ * coat_fresnel(cos_o);
   return std::max(0.0f, s);
+}
+
+float GltfBSDF::mirror_probability(const LobeWeights& w) const {
+  return (smooth() ? w.specular : 0.0f) + (coat_ && coat_smooth() ? w.coat : 0.0f);
+}
+
+Rgb GltfBSDF::mirror_reflectance(const Vec3& wo) const {
+  // H = N, so V·H = cos theta_o, and the mirror's L makes the same angle as V.
+  Rgb r(0.0f);
+  if (smooth()) {
+    const float fw = schlick_weight(wo.z);
+    Rgb fd_rgb(f0_ + (1.0f - f0_) * fw);
+    if ((layered_specular_ || film_) && metallic_ < 1) fd_rgb = dielectric_fresnel(wo.z) * specular_weight_;
+    const Rgb fm = film_ && metallic_ > 0 ? metal_fresnel(wo.z) : base_ + (Rgb(1.0f) - base_) * fw;
+    r = (fd_rgb * (1.0f - metallic_) + fm * metallic_) * base_scale(wo.z, wo.z);
+  }
+  if (coat_ && coat_smooth()) r += Rgb(coat_weight_ * coat_fresnel(wo.z));
+  return r;
+}
+
+// ---- glTF at one wavelength (the spectral path integrator; only for a thin film) ----
+
+GltfBSDF::Lane GltfBSDF::lane(float lambda) const {
+  // The RGB parameters as the smooth spectra that the integrator's RGB upsampling gives them
+  // (shading/spectrum.h), at this wavelength.
+  const RgbToSpectrum& up = RgbToSpectrum::instance();
+  const float b0 = up.band(0, lambda), b1 = up.band(1, lambda), b2 = up.band(2, lambda);
+  const auto at = [&](const Vec3& c) { return c.x * b0 + c.y * b1 + c.z * b2; };
+  Lane l;
+  l.lambda = lambda;
+  l.base = clamp01(at(base_coefficients_));
+  l.f0 = clamp01(at(f0_coefficients_));
+  l.sheen = clamp01(at(sheen_coefficients_));
+  l.metal_ior = ior_from_f0(l.base);
+  return l;
+}
+
+float GltfBSDF::dielectric_fresnel_lane(float cos_theta, const Lane& l) const {
+  float f = l.f0 + (1.0f - l.f0) * schlick_weight(cos_theta);
+  f += (thin_film_reflectance(cos_theta, film_ior_, dielectric_substrate_[0], film_thickness_, l.lambda) - f) * iridescence_;
+  return f * specular_weight_;
+}
+
+float GltfBSDF::metal_fresnel_lane(float cos_theta, const Lane& l) const {
+  float f = l.base + (1.0f - l.base) * schlick_weight(cos_theta);
+  return f + (thin_film_reflectance(cos_theta, film_ior_, l.metal_ior, film_thickness_, l.lambda) - f) * iridescence_;
+}
+
+float GltfBSDF::eval_lane(const Vec3& wo, const Vec3& wi, const Lane& l) const {
+  // eval_local with every colour at this wavelength; the dielectric's diffuse is weighed by
+  // 1 − F at the wavelength (RGB takes max(F) over the channels).
+  if (unlit_ || !(wo.z > 0) || wi.z == 0 || !is_finite(wi)) return 0.0f;
+  if (wi.z > 0) {
+    const Vec3 h = normalize(wo + wi);
+    const float c = std::fabs(dot(wo, h));
+    const float fd = metallic_ < 1 ? dielectric_fresnel_lane(c, l) : 0.0f;
+    float f = l.base * ((1.0f - metallic_) * (1.0f - transmission_) * (1.0f - fd) / kPi);
+    if (!smooth()) {
+      const float spec = distribution_.D(h) * distribution_.G2(wo, wi) / (4.0f * wo.z * wi.z);
+      const float fm = metallic_ > 0 ? metal_fresnel_lane(c, l) : 0.0f;
+      f += (fd * (1.0f - metallic_) + fm * metallic_) * spec;
+    }
+    f *= wi.z;
+    if (sheen_ || coat_) {
+      f *= base_scale(wo.z, wi.z);
+      const float coat_left = coat_ ? 1.0f - coat_weight_ * coat_fresnel(wo.z) : 1.0f;
+      if (sheen_) {
+        const float norm = std::max(1.0f, std::max(sheen_lobe_.albedo(wo.z), sheen_lobe_.albedo(wi.z)));
+        f += l.sheen * coat_left * sheen_lobe_.eval(wo, wi) / norm;
+      }
+      if (coat_ && !coat_smooth())
+        f += coat_weight_ * coat_fresnel(wo.z) * coat_distribution_.D(h) * coat_distribution_.G2(wo, wi) / (4.0f * wo.z);
+    }
+    return std::isfinite(f) ? f : 0.0f;
+  }
+  if (smooth() || transmission_ <= 0 || metallic_ >= 1) return 0.0f;
+  const Vec3 lt(wi.x, wi.y, -wi.z);
+  const Vec3 h = normalize(wo + lt);
+  const float fd = dielectric_fresnel_lane(std::fabs(dot(wo, h)), l);
+  const float btdf = distribution_.D(h) * distribution_.G2(wo, lt) / (4.0f * wo.z * lt.z);
+  float f = l.base * (1.0f - metallic_) * (1.0f - fd) * transmission_ * btdf * lt.z;
+  if (sheen_ || coat_) f *= base_scale(wo.z, lt.z);
+  return std::isfinite(f) ? f : 0.0f;
+}
+
+bool GltfBSDF::eval_spectral(const Vec3& wo, const Vec3& wi, const float* lambda, int n, float* out) const {
+  if (!film_) return false;
+  const Vec3 o = frame_.to_local(wo), i = frame_.to_local(wi);
+  for (int k = 0; k < n; ++k) out[k] = eval_lane(o, i, lane(lambda[k]));
+  return true;
+}
+
+bool GltfBSDF::sample_weight_spectral(const Vec3& wo_world, const BSDFSample& s, const float* lambda, int n,
+                                      float* out) const {
+  if (!film_) return false;
+  const Vec3 wo = frame_.to_local(wo_world);
+  if (!s.is_specular()) {
+    const Vec3 wi = frame_.to_local(s.wi);
+    for (int k = 0; k < n; ++k) out[k] = eval_lane(wo, wi, lane(lambda[k])) / s.pdf;
+    return true;
+  }
+  // The delta lobes of sample(): the mirror or straight through the sheet.
+  const float scale = base_scale(wo.z, wo.z);
+  for (int k = 0; k < n; ++k) {
+    const Lane l = lane(lambda[k]);
+    const float fd = metallic_ < 1 ? dielectric_fresnel_lane(wo.z, l) : 0.0f;
+    float r;
+    if (s.lobe & kLobeTransmission) {
+      r = l.base * (1.0f - metallic_) * (1.0f - fd) * transmission_ * scale;
+    } else {
+      r = 0;
+      if (smooth()) r = (fd * (1.0f - metallic_) + (metallic_ > 0 ? metal_fresnel_lane(wo.z, l) : 0.0f) * metallic_) * scale;
+      if (coat_ && coat_smooth()) r += coat_weight_ * coat_fresnel(wo.z);
+    }
+    out[k] = r / s.pdf;
+  }
+  return true;
 }
 
 uint8_t GltfBSDF::lobes() const {
@@ -579,12 +703,12 @@ std::optional<BSDFSample> GltfBSDF::sample(const Vec3& wo_world, float uc, float
   if (diffuse || sheen) {
     wi = cosine_hemisphere(u1, u2);
     lobe = kLobeReflection | (diffuse ? kLobeDiffuse : kLobeGlossy);
+  } else if ((coat && coat_smooth()) || (specular && smooth())) {
+    // The mirror: the smooth coat's, the smooth base's, or both, which share its direction
+    // and so are one delta lobe, chosen with the probability of either.
+    return delta_sample(frame_.to_world(mirror_local(wo)), mirror_probability(w), mirror_reflectance(wo) / mirror_probability(w),
+                        kLobeReflection);
   } else if (coat) {
-    if (coat_smooth()) {
-      // The coat's mirror: c F_c of the light, whatever lies below.
-      const float reflectance = coat_weight_ * coat_fresnel(wo.z);
-      return delta_sample(frame_.to_world(mirror_local(wo)), w.coat, Rgb(reflectance / w.coat), kLobeReflection);
-    }
     const Vec3 wm = coat_distribution_.sample_visible(wo, u1, u2);
     const float c = dot(wo, wm);
     if (!(c > 0)) return std::nullopt;
@@ -592,19 +716,12 @@ std::optional<BSDFSample> GltfBSDF::sample(const Vec3& wo_world, float uc, float
     if (!(wi.z > 0)) return std::nullopt;
     lobe = kLobeReflection | kLobeGlossy;
   } else if (smooth()) {
-    // The delta lobes: a mirror (H = N, so V·H = cos theta_o) or straight through the sheet,
-    // under what the layers above leave of them (the mirror's L makes the same angle as V).
+    // Straight through the sheet, under what the layers above leave of it.
     const float fw = schlick_weight(wo.z);
     Rgb fd_rgb(f0_ + (1.0f - f0_) * fw);
     if ((layered_specular_ || film_) && metallic_ < 1) fd_rgb = dielectric_fresnel(wo.z) * specular_weight_;
-    const float scale = base_scale(wo.z, wo.z);
-    if (specular) {
-      const Rgb fm = film_ && metallic_ > 0 ? metal_fresnel(wo.z) : base_ + (Rgb(1.0f) - base_) * fw;
-      const Rgb reflectance = (fd_rgb * (1.0f - metallic_) + fm * metallic_) * scale;
-      return delta_sample(frame_.to_world(mirror_local(wo)), w.specular, reflectance / w.specular, kLobeReflection);
-    }
     const Rgb transmittance =
-        base_ * ((1.0f - metallic_) * (1.0f - max_component(fd_rgb)) * transmission_ * scale);
+        base_ * ((1.0f - metallic_) * (1.0f - max_component(fd_rgb)) * transmission_ * base_scale(wo.z, wo.z));
     return delta_sample(-wo_world, w.transmission, transmittance / w.transmission, kLobeTransmission);
   } else {
     const Vec3 wm = distribution_.sample_visible(wo, u1, u2);

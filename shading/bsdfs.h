@@ -181,6 +181,13 @@ class GltfBSDF final : public BSDF {
   Rgb dielectric_fresnel(float cos_theta) const;
   Rgb metal_fresnel(float cos_theta) const;
 
+  // With a thin film, the value at each wavelength: the film's Airy reflectance exactly at
+  // that wavelength, and every colour (base, F0, sheen) as the smooth spectrum the RGB
+  // upsampling gives it. Without a film, false (the integrator upsamples the RGB value).
+  bool eval_spectral(const Vec3& wo, const Vec3& wi, const float* lambda, int n, float* out) const override;
+  bool sample_weight_spectral(const Vec3& wo, const BSDFSample& s, const float* lambda, int n,
+                              float* out) const override;
+
  private:
   struct LobeWeights {
     // probabilities, summing to 1 (or all 0)
@@ -195,6 +202,18 @@ class GltfBSDF final : public BSDF {
   // cos_i, times the coat's 1 − c F_c(cos_o).
   float base_scale(float cos_o, float cos_i) const;
   float coat_fresnel(float cos_o) const;
+  // The mirror delta lobe (the smooth base's and the smooth coat's, in one direction): its
+  // probability in sample() and its reflectance.
+  float mirror_probability(const LobeWeights& w) const;
+  Rgb mirror_reflectance(const Vec3& wo_local) const;
+  // One wavelength of the film's spectral evaluation.
+  struct Lane {
+    float lambda = 550, base = 0, f0 = 0.04f, sheen = 0, metal_ior = 1;
+  };
+  Lane lane(float lambda) const;
+  float dielectric_fresnel_lane(float cos_theta, const Lane& l) const;
+  float metal_fresnel_lane(float cos_theta, const Lane& l) const;
+  float eval_lane(const Vec3& wo, const Vec3& wi, const Lane& l) const;
 
   Frame frame_;
   Rgb base_;
@@ -207,6 +226,7 @@ class GltfBSDF final : public BSDF {
   float iridescence_ = 0, film_ior_ = 1.3f, film_thickness_ = 0;
   float dielectric_substrate_[ThinFilmQuadrature::kSamples] = {};  // ior at each wavelength
   float metal_substrate_[ThinFilmQuadrature::kSamples] = {};       // ior_from_f0(base colour's spectrum)
+  Vec3 base_coefficients_{0, 0, 0}, f0_coefficients_{0, 0, 0}, sheen_coefficients_{0, 0, 0};  // film only
   Rgb sheen_color_{0, 0, 0};
   float sheen_max_ = 0;
   CharlieSheen sheen_lobe_{1.0f};

@@ -259,7 +259,7 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
             const float choice = light_choice_pdf(chosen);
             const float light_pdf = choice * ls->pdf;
             const float weight = light.is_delta() ? 1.0f : power_heuristic(light_pdf, bsdf.pdf(wo, ls->wi));
-            L += beta * lanes.reflectance(f) * lanes.illuminant(ls->L) * (weight / light_pdf);
+            L += beta * lanes.bsdf_value(bsdf, wo, ls->wi, f) * lanes.illuminant(ls->L) * (weight / light_pdf);
           }
         }
       }
@@ -273,7 +273,7 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
     // A reflected ray must leave on the viewer's side of the geometric surface and a
     // transmitted one on the other, or it would cross the surface the shading normal bent.
     if (((dot(bs->wi, hit->geometric_normal) > 0) == front) == transmits) break;
-    beta = beta * lanes.reflectance(bs->weight);
+    beta = beta * lanes.bsdf_weight(bsdf, wo, *bs);
     specular_bounce = bs->is_specular();
     bsdf_pdf = bs->pdf;
     previous_point = hit->point;

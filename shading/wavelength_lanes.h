@@ -11,6 +11,7 @@
 #include "renderer/integrator.h"
 #include "renderer/material.h"
 #include "renderer/vector.h"
+#include "shading/bsdf.h"
 #include "shading/spectrum.h"
 
 namespace durer {
@@ -27,6 +28,9 @@ struct RgbLanes {
   static Spectrum uniform(float v) { return Rgb(v); }
   Spectrum reflectance(const Rgb& c) const { return c; }
   Spectrum illuminant(const Rgb& c) const { return c; }
+  // A BSDF's value f = eval(wo, wi), and a sample's weight, as this representation carries them.
+  Spectrum bsdf_value(const BSDF&, const Vec3&, const Vec3&, const Rgb& f) const { return f; }
+  Spectrum bsdf_weight(const BSDF&, const Vec3&, const BSDFSample& s) const { return s.weight; }
   float ior(const Material& m, int) const { return m.ior; }
   Rgb to_rgb(const Spectrum& s) const { return s; }
   // The throughput as the colour it gives white light, for the ray tree.
@@ -73,6 +77,18 @@ struct SpectralLanes {
     SampledSpectrum s;
     for (int i = 0; i < kSpectrumLanes; ++i) s[i] = c.x * band[0][i] + c.y * band[1][i] + c.z * band[2][i];
     return s;
+  }
+  // A BSDF's value f = eval(wo, wi) and a sample's weight at the sample's wavelengths: the
+  // BSDF's own where it has them (BSDF::eval_spectral), else f upsampled.
+  Spectrum bsdf_value(const BSDF& bsdf, const Vec3& wo, const Vec3& wi, const Rgb& f) const {
+    SampledSpectrum s;
+    if (bsdf.eval_spectral(wo, wi, wavelengths.lambda.data(), kSpectrumLanes, s.v.data())) return s;
+    return reflectance(f);
+  }
+  Spectrum bsdf_weight(const BSDF& bsdf, const Vec3& wo, const BSDFSample& sample) const {
+    SampledSpectrum s;
+    if (bsdf.sample_weight_spectral(wo, sample, wavelengths.lambda.data(), kSpectrumLanes, s.v.data())) return s;
+    return reflectance(sample.weight);
   }
   Spectrum illuminant(const Rgb& rgb) const {
     SampledSpectrum s = reflectance(rgb);

@@ -620,3 +620,50 @@ TEST(GltfVolume, absorption_is_kept_when_metallic_comes_from_a_texture) {
 
 }  // namespace
 }  // namespace durer
+
+namespace durer {
+namespace {
+
+// In the spectral path integrator an iridescent surface reflects the film's Airy reflectance
+// at each sampled wavelength exactly: a smooth film over a black dielectric is a mirror of
+// reflectance R(lambda, cos theta_o), and a rough one's eval is R(lambda, V·H) D G2 / (4 cos_o).
+TEST(ThinFilmSpectral, each_wavelength_gets_the_airy_reflectance_of_the_film) {
+  const GltfLayers::Factors f = film(1.0f, 380.0f, 1.35f);
+  const GltfBSDF smooth(kFrame, Rgb(0.0f), 0.0f, 0.0f, 1.6f, 0.0f, f);
+  const GltfBSDF rough(kFrame, Rgb(0.0f), 0.0f, 0.4f, 1.6f, 0.0f, f);
+  const TrowbridgeReitz ggx(0.16f);
+  double worst = 0;
+  for (float u : {0.05f, 0.3f, 0.55f, 0.8f}) {
+    const SpectralLanes lanes(SampledWavelengths::sample(u));
+    for (float c : {1.0f, 0.6f, 0.2f}) {
+      const Vec3 wo_l = spherical(c, 0.3f), wo = kFrame.to_world(wo_l);
+      // The mirror, drawn by sample() (uc picks its only lobe).
+      const auto s = smooth.sample(wo, 0.5f, 0.5f, 0.5f);
+      ASSERT_TRUE(s && s->is_specular());
+      const SampledSpectrum weight = lanes.bsdf_weight(smooth, wo, *s);
+      // A rough pair.
+      const Vec3 wi_l = spherical(0.7f, 2.9f), wi = kFrame.to_world(wi_l);
+      const Vec3 h = normalize(wo_l + wi_l);
+      const SampledSpectrum value = lanes.bsdf_value(rough, wo, wi, rough.eval(wo, wi));
+      for (int k = 0; k < kSpectrumLanes; ++k) {
+        const double l = lanes.wavelengths.lambda[size_t(k)];
+        const double mirror = transfer_matrix_reflectance(c, 1.35, 1.6, 380, l);
+        EXPECT_NEAR(weight[k] * s->pdf, mirror, 1e-4) << "lambda " << l << " cos " << c;
+        const double expected = transfer_matrix_reflectance(dot(wo_l, h), 1.35, 1.6, 380, l) * ggx.D(h) *
+                                ggx.G2(wo_l, wi_l) / (4 * wo_l.z);
+        EXPECT_NEAR(value[k], expected, 1e-4 * expected + 1e-6) << "lambda " << l << " cos " << c;
+        worst = std::max(worst, std::fabs(weight[k] * s->pdf - mirror));
+      }
+    }
+  }
+  std::printf("[ measured ] spectral mirror of a film vs transfer matrix: largest difference %.2e\n", worst);
+  // Without a film the BSDF has no spectral values of its own.
+  const GltfBSDF plain(kFrame, Rgb(0.5f), 0.0f, 0.4f);
+  float out[kSpectrumLanes];
+  const float lambda[kSpectrumLanes] = {400, 500, 600, 700};
+  EXPECT_FALSE(plain.eval_spectral(kFrame.to_world(spherical(0.5f, 0)), kFrame.to_world(spherical(0.5f, 3)), lambda,
+                                   kSpectrumLanes, out));
+}
+
+}  // namespace
+}  // namespace durer
