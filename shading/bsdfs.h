@@ -224,8 +224,9 @@ class GltfBSDF final : public BSDF {
   float specular_weight_ = 1.0f;
   Rgb specular_f0_{0.04f, 0.04f, 0.04f};  // min(F0(ior) specular_color, 1)
   float iridescence_ = 0, film_ior_ = 1.3f, film_thickness_ = 0;
-  float dielectric_substrate_[ThinFilmQuadrature::kSamples] = {};  // ior at each wavelength
-  float metal_substrate_[ThinFilmQuadrature::kSamples] = {};       // ior_from_f0(base colour's spectrum)
+  // Read only with a film (set then): left uninitialised, since every hit builds a GltfBSDF.
+  float dielectric_substrate_[ThinFilmQuadrature::kSamples];  // ior at each wavelength
+  float metal_substrate_[ThinFilmQuadrature::kSamples];       // ior_from_f0(base colour spectrum)
   Vec3 base_coefficients_{0, 0, 0}, f0_coefficients_{0, 0, 0}, sheen_coefficients_{0, 0, 0};  // film only
   Rgb sheen_color_{0, 0, 0};
   float sheen_max_ = 0;
