@@ -667,3 +667,47 @@ TEST(ThinFilmSpectral, each_wavelength_gets_the_airy_reflectance_of_the_film) {
 
 }  // namespace
 }  // namespace durer
+
+namespace durer {
+namespace {
+
+// End to end: a smooth iridescent quad over a black dielectric mirrors the uniform background.
+// The RGB path integrator returns the film's RGB reflectance times it; the spectral one,
+// which evaluates the film at each sampled wavelength, converges to the same colour (the RGB
+// film is that spectrum's projection), to within its Monte Carlo error.
+TEST(ThinFilmSpectral, rgb_and_spectral_path_tracing_agree_on_a_film_mirror) {
+  json doc = quad_document(json::array({{{"pbrMetallicRoughness", {{"baseColorFactor", {0, 0, 0, 1}}, {"metallicFactor", 0}, {"roughnessFactor", 0}}},
+                                         {"extensions",
+                                          {{"KHR_materials_ior", {{"ior", 1.6}}},
+                                           {"KHR_materials_iridescence",
+                                            {{"iridescenceFactor", 1.0}, {"iridescenceIor", 1.35}, {"iridescenceThicknessMaximum", 380}}}}}}}));
+  doc["extensionsUsed"] = {"KHR_materials_ior", "KHR_materials_iridescence"};
+  const Scene scene = read_gltf_file(write_document(doc, "film_mirror"));
+  const Ray ray = ray_from(Vec3(0, -2, 2), normalize(Vec3(0, 1, -1)));
+  const Rgb rgb = path_radiance<PathIntegrator>(scene, ray, 4);
+  // The background itself, along a ray that misses the quad.
+  const Rgb background = path_radiance<PathIntegrator>(scene, ray_from(Vec3(0, -2, 2), Vec3(0, -1, 0)), 1);
+  float eta3[ThinFilmQuadrature::kSamples];
+  for (float& e : eta3) e = 1.6f;
+  const Rgb film = thin_film_rgb(std::sqrt(0.5f), 1.35f, eta3, 380.0f);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(rgb[k], film[k] * background[k], 1e-5f) << k;
+  constexpr int kN = 40000;
+  const auto intersector = make_embree_intersector(scene);
+  const SpectralPathIntegrator spectral(scene, *intersector, PathOptions::from(scene.settings));
+  Rgb sum(0.0f), sum2(0.0f);
+  for (int i = 0; i < kN; ++i) {
+    SampleContext context{Pcg32::for_sample(3, uint32_t(i), 0), {}, 0.0f};
+    const Rgb l = spectral.radiance(ray, context);
+    sum += l;
+    sum2 += l * l;
+  }
+  const Rgb mean = sum / float(kN);
+  for (int k = 0; k < 3; ++k) {
+    const float se = std::sqrt(std::max(0.0f, sum2[k] / kN - mean[k] * mean[k]) / kN);
+    EXPECT_NEAR(mean[k], rgb[k], 4 * se + 2e-3f * rgb[k]) << "channel " << k << " se " << se;
+    std::printf("[ measured ] film mirror channel %d: RGB %.5f, spectral %.5f ± %.5f\n", k, rgb[k], mean[k], se);
+  }
+}
+
+}  // namespace
+}  // namespace durer
