@@ -1,6 +1,6 @@
 // durer-bench: Embree against the naive backend over a ladder of scene sizes, the limit of
 // what Embree alone does with the rays a render traced, and the memory of the largest
-// sphereflake (issue 3). Writes bench.csv, bench.json and, through scripts/plot_bench.py,
+// sphereflake. Writes bench.csv, bench.json and, through scripts/plot_bench.py,
 // a log-log chart of time per ray against primitive count.
 #include <sys/resource.h>
 

@@ -1,4 +1,4 @@
-// durer-mesh-bench: the large-mesh figures of issue 6, as figures rather than timed tests.
+// durer-mesh-bench: the large-mesh figures, as figures rather than timed tests.
 //   durer-mesh-bench load FILE.ply|.obj   load time, BVH build time, bytes per triangle
 //   durer-mesh-bench grid TRIANGLES       a generated bumpy sphere of about that many
 //                                         triangles, rendered at --size² within peak RSS

@@ -9,7 +9,7 @@ MSE of linear radiance), and writes a CSV and a log–log chart of error against
       --scene assets/scenes/sphereflake_area_light.json --reference ref.exr \
       --csv speed_accuracy.csv --chart assets/readme/speed_accuracy.png
 
-Two families of strategies (issue 5):
+Two families of strategies:
   pixels: random, stratified, adaptive-contrast, adaptive-variance (light samples fixed)
   lights: random, stratified, stratified + adaptive penumbra (pixel samples fixed)
 The light-sample count is a property of the scene's area light, so the light ladder writes a
@@ -161,7 +161,7 @@ def main():
 
 
 def equal_error_ratios(rows, baseline="stratified"):
-    """Issue 5's target: the time each adaptive point takes over the time the baseline takes to
+    """The equal-error ratio: the time each adaptive point takes over the time the baseline takes to
     reach the same RMSE, the baseline's curve interpolated log-log between its measured points
     (points outside its range are not compared)."""
     import math
@@ -198,7 +198,7 @@ def measure(args):
         strategies = [s for s in strategies if s[1] in args.strategies]
     # Every point once per round, round after round, so that the machine's load drifts over all
     # strategies alike: the equal-error ratios compare times taken minutes apart otherwise (one
-    # session saw stratified's CPU time move by 24% between two such runs).
+    # measurement saw stratified's CPU time move by 24% between two such runs).
     points = []
     for family, name, ladder, flags_of in strategies:
         for budget in ladder:

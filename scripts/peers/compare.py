@@ -13,7 +13,7 @@ threshold mode and in its noise-aware mode (z-tests of equal means; the variance
 difference is durer's per-sample variance / spp plus the reference's variance image (R_variance.exr),
 or, without that file, durer's per-sample variance with --test-spp and --reference-spp).
 
-Exit status: 0 when every channel mean is within --mean-tolerance (default 0.5%, issue 18's
+Exit status: 0 when every channel mean is within --mean-tolerance (default 0.5%, the
 target) of the reference's, 1 otherwise, 2 on a usage or render error.
 """
 

@@ -4,7 +4,7 @@
 Every scene is a plain description (camera, materials, quads, spheres, quad lights, how it is
 integrated) that two emitters turn into the same scene for two renderers:
 
-  durer_scene(scene)    -> durer's JSON scene (a dict), with the material schema of issue 18
+  durer_scene(scene)    -> durer's JSON scene (a dict), with its typed materials
                            ("type": "diffuse" | "conductor" | "dielectric")
   phong_scene(scene)    -> the same in durer's older Phong materials ({"kd": 1, "color": ...}),
                            for the Whitted integrator before physical units; diffuse scenes only

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Time to reach a given RMSE against the Mitsuba reference: durer's path integrator against
-Mitsuba 3's llvm_ad_rgb, both on 2 threads, measured in rounds (issue 18, "Speed: at equal
-error, in the same run").
+Mitsuba 3's llvm_ad_rgb, both on 2 threads, measured in interleaved passes, both renderers in the
+same run.
 
   .peers/venv/bin/python scripts/peers/speed.py DURER_BINARY [SCENE ...] [--spp 4 16 64 256]
       [--rounds 3] [--threads 2] [--out docs/measurements/peer_speed]
@@ -247,7 +247,7 @@ def ratio_tables(summary):
 def markdown(doc, path, base):
     m, v = doc["machine"], doc["versions"]
     lines = [
-        "# Speed at equal error: durer path against Mitsuba 3 (issue 18)", "",
+        "# Speed at equal error: durer path against Mitsuba 3", "",
         f"Measured {doc['started_utc']} to {doc['finished_utc']} (UTC) by", "",
         "```", doc["command"], "```", "",
         f"Machine: {m['cpus']} cores ({m['cpu']}), shared with other jobs while this ran; load average "
@@ -272,7 +272,7 @@ def markdown(doc, path, base):
             "or scene compiles only what differs. ") + "Seed 100 + round (the reference used seeds 0 to 15), so its RMSE varies by round: "
         "the table gives the median and the range.",
         "",
-        "Deviation from issue 18: the images are at the committed references' size (128 x 128, "
+        "The images are at the committed references' size (128 x 128, "
         "rough_materials 256 x 128), not 512 x 512: the references are 4096 spp at that size, and a "
         "512 x 512 4096-spp reference takes too long on 2 shared cores. Cycles is not in this run.", "",
         "RMSE is over every pixel and channel, against tests/data/peers/SCENE_mitsuba.exr (4096 spp). "
