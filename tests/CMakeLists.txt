@@ -9,6 +9,14 @@ set(DURER_TEST_DISCOVERY_TIMEOUT 60 CACHE STRING "Seconds gtest_discover_tests w
 add_library(durer_fsync_failure_shim MODULE fsync_failure_shim.cpp)
 target_link_libraries(durer_fsync_failure_shim PRIVATE ${CMAKE_DL_LIBS})
 
+# The data the tests read lives in tests/data: the Khronos glTF models as they are, and the SPD
+# scenes packed in spd.tar.gz (667 KB for 4.9 MB of NFF text), unpacked here into the build tree.
+set(DURER_TEST_SPD_ARCHIVE ${CMAKE_CURRENT_SOURCE_DIR}/data/spd.tar.gz)
+set(DURER_TEST_SPD_DIR ${CMAKE_CURRENT_BINARY_DIR}/data/spd)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${DURER_TEST_SPD_ARCHIVE})
+file(REMOVE_RECURSE ${DURER_TEST_SPD_DIR})
+file(ARCHIVE_EXTRACT INPUT ${DURER_TEST_SPD_ARCHIVE} DESTINATION ${DURER_TEST_SPD_DIR})
+
 # One executable per suite, named for the concept it tests; each links only what it needs.
 function(durer_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
@@ -16,6 +24,8 @@ function(durer_test name)
     nlohmann_json::nlohmann_json fmt::fmt)
   target_compile_definitions(${name} PRIVATE
     DURER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    DURER_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    DURER_TEST_SPD_DIR="${DURER_TEST_SPD_DIR}"
     DURER_BINARY="$<TARGET_FILE:durer>"
     DURER_FSYNC_FAILURE_SHIM="$<TARGET_FILE:durer_fsync_failure_shim>")
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})

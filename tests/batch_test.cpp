@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -14,6 +16,8 @@
 #include <nlohmann/json.hpp>
 
 #include "io/image_metadata.h"
+#include "io/image_output.h"
+#include "renderer/film.h"
 #include "tests/test_support.h"
 
 namespace fs = std::filesystem;
@@ -188,19 +192,58 @@ TEST_F(Batch, AnUnknownPlaceholderInAnOutputNameFailsThatJobNamingThePattern) {
   EXPECT_NE(render.output.find("unknown placeholder {nope}"), std::string::npos) << render.output;
 }
 
+// A quad with a base-colour texture of size x size pixels, as a glTF file (quad.gltf's geometry
+// in `bin`, its texture a PNG beside it): a scene whose memory is mostly its texture.
+void write_textured_gltf(const fs::path& gltf, const fs::path& bin, int size) {
+  const fs::path png = fs::path(gltf).replace_extension(".png");
+  durer::Film texture(size, size);
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x)
+      texture.at(x, y) = durer::Rgb(float(x) / float(size), float(y) / float(size), float((x ^ y) & 255) / 255.0f);
+  durer::write_image(png.string(), texture, {});
+  const json doc = {
+      {"asset", {{"version", "2.0"}}},
+      {"scene", 0},
+      {"scenes", {{{"nodes", {0}}}}},
+      {"nodes", {{{"mesh", 0}}}},
+      {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}, {"TEXCOORD_0", 1}}}, {"indices", 2}, {"material", 0}}}}}}},
+      {"materials", {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}, {"metallicFactor", 0.0}}}}}},
+      {"textures", {{{"source", 0}}}},
+      {"images", {{{"uri", png.filename().string()}}}},
+      {"buffers", {{{"uri", bin.filename().string()}, {"byteLength", 92}}}},
+      {"bufferViews", {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 48}},
+                       {{"buffer", 0}, {"byteOffset", 48}, {"byteLength", 32}},
+                       {{"buffer", 0}, {"byteOffset", 80}, {"byteLength", 12}}}},
+      {"accessors", {{{"bufferView", 0}, {"componentType", 5126}, {"count", 4}, {"type", "VEC3"},
+                      {"min", {-1, -1, 0}}, {"max", {1, 1, 0}}},
+                     {{"bufferView", 1}, {"componentType", 5126}, {"count", 4}, {"type", "VEC2"}},
+                     {{"bufferView", 2}, {"componentType", 5123}, {"count", 6}, {"type", "SCALAR"}}}}};
+  std::ofstream(gltf) << doc.dump();
+}
+
+void write_quad_buffer(const fs::path& bin) {
+  const float positions[12] = {-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0};
+  const float uvs[8] = {0, 1, 1, 1, 1, 0, 0, 0};
+  const uint16_t indices[6] = {0, 1, 2, 0, 2, 3};
+  std::ofstream out(bin, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(positions), sizeof positions);
+  out.write(reinterpret_cast<const char*>(uvs), sizeof uvs);
+  out.write(reinterpret_cast<const char*>(indices), sizeof indices);
+}
+
 // A batch frees each scene and its textures, and the texture cache's copies of them, before it
-// loads the next: these five textured glTF scenes at 64^2, smallest first (so that what one
-// scene keeps adds to the next), peaked at 1,324 MB in one batch when none alone needed more
-// than 583 MB.
+// loads the next: five textured glTF scenes at 64^2, their textures 512^2 to 2048^2 (each about
+// twice the pixels of the one before), smallest first, so that what one scene keeps adds to the
+// next. Were nothing freed, the batch would hold the four smaller textures, about as many pixels
+// as the largest, on top of the largest.
 TEST_F(Batch, FiveGltfScenesInOneBatchPeakBelowOnePointTwoTimesTheLargestAlone) {
-  const std::string shared = durer::testing::shared_dir();
-  if (shared.empty() || !fs::is_directory(fs::path(shared) / "gltf")) GTEST_SKIP() << "no ../shared/gltf";
-  const fs::path gltf = fs::path(shared) / "gltf";
-  const std::vector<fs::path> scenes = {gltf / "ClearcoatWicker/glTF-Binary/ClearcoatWicker.glb",
-                                        gltf / "TransmissionTest/TransmissionTest.glb",
-                                        gltf / "NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb",
-                                        gltf / "AlphaBlendModeTest/glTF-Binary/AlphaBlendModeTest.glb",
-                                        gltf / "DamagedHelmet/glTF-Binary/DamagedHelmet.glb"};
+  const fs::path bin = path("quad.bin");
+  write_quad_buffer(bin);
+  std::vector<fs::path> scenes;
+  for (const int size : {512, 724, 1024, 1448, 2048}) {
+    scenes.push_back(path("texture" + std::to_string(size) + ".gltf"));
+    write_textured_gltf(scenes.back(), bin, size);
+  }
   auto manifest = [&](const std::vector<fs::path>& paths, const std::string& name) {
     json jobs = json::array();
     for (const fs::path& p : paths) jobs.push_back({{"scene", p.string()}, {"output", "out/{scene}.exr"}});
@@ -219,6 +262,7 @@ TEST_F(Batch, FiveGltfScenesInOneBatchPeakBelowOnePointTwoTimesTheLargestAlone) 
     largest_alone = std::max(largest_alone, peak_megabytes(manifest({scenes[i]}, "alone" + n + ".json"), "alone" + n + ".jsonl"));
   }
   const double batch = peak_megabytes(manifest(scenes, "five.json"), "five.jsonl");
+  std::printf("batch of five textured scenes: peak %.0f MB, largest scene alone %.0f MB\n", batch, largest_alone);
   EXPECT_GT(largest_alone, 0.0);
   EXPECT_LE(batch, 1.2 * largest_alone) << "batch " << batch << " MB, largest scene alone " << largest_alone << " MB";
 }

@@ -1,6 +1,6 @@
 // Tests for the glTF reader (io/gltf_reader.h) on files built here: index types, node
 // transforms, instancing of shared meshes, cameras, lights and extensions; then every
-// Khronos sample model in ../shared/gltf loads and renders without a non-finite sample.
+// Khronos sample model in tests/data/gltf loads and renders without a non-finite sample.
 #include "io/gltf_reader.h"
 
 #include <gtest/gtest.h>
@@ -448,12 +448,10 @@ TEST(GltfLights, EmissiveTrianglesAreSampledAsOneAreaLight) {
   EXPECT_GE(seen.z, 1.0f);
 }
 
-// Every sample model in ../shared/gltf loads and renders at 64x64 with finite samples only.
-TEST(GltfReader, EverySharedSampleModelRendersWithoutNonFiniteSamples) {
-  const std::string shared = durer::testing::shared_dir();
-  if (shared.empty() || !fs::is_directory(fs::path(shared) / "gltf")) GTEST_SKIP() << "no ../shared/gltf";
+// Every Khronos sample model in tests/data/gltf loads and renders at 64x64 with finite samples only.
+TEST(GltfReader, EverySampleModelRendersWithoutNonFiniteSamples) {
   int models = 0;
-  for (const auto& dir : fs::directory_iterator(fs::path(shared) / "gltf")) {
+  for (const auto& dir : fs::directory_iterator(fs::path(durer::testing::test_data_dir()) / "gltf")) {
     if (!dir.is_directory()) continue;
     for (const auto& file : fs::directory_iterator(dir.path())) {
       const std::string ext = file.path().extension().string();
@@ -478,7 +476,7 @@ TEST(GltfReader, EverySharedSampleModelRendersWithoutNonFiniteSamples) {
       ++models;
     }
   }
-  EXPECT_GT(models, 0);
+  EXPECT_EQ(models, 9);  // every folder of tests/data/gltf holds one model
 }
 
 }  // namespace

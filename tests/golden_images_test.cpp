@@ -61,15 +61,12 @@ std::vector<GoldenScene> read_golden_scenes() {
   return scenes;
 }
 
-// Where a golden scene's file is, or empty when it lives in ../shared and that is absent.
+// Where a golden scene's file is: "tests/data/spd/NAME" in the build tree, where CMake unpacks
+// the SPD scenes; any other path relative to the source tree.
 std::string scene_path(const GoldenScene& g) {
   if (g.scene == "<default>") return g.scene;
-  if (g.scene.rfind("shared/", 0) == 0) {
-    const std::string shared = testing::shared_dir();
-    if (shared.empty()) return "";
-    const fs::path p = fs::path(shared) / g.scene.substr(7);
-    return fs::exists(p) ? p.string() : "";
-  }
+  const std::string spd = "tests/data/spd/";
+  if (g.scene.rfind(spd, 0) == 0) return testing::spd_scene(g.scene.substr(spd.size()));
   return (fs::path(DURER_SOURCE_DIR) / g.scene).string();
 }
 
@@ -125,7 +122,6 @@ class Golden : public ::testing::TestWithParam<GoldenScene> {};
 TEST_P(Golden, render_matches_its_reference_image) {
   const GoldenScene& g = GetParam();
   const std::string path = scene_path(g);
-  if (path.empty()) GTEST_SKIP() << g.scene << " is not here (../shared absent)";
   Scene scene = load_golden_scene(g, path);
   const bool noise_aware = g.reference_spp > 0;
   ImageMetadata meta;
@@ -174,12 +170,13 @@ TEST_P(Golden, render_matches_its_reference_image) {
 }
 
 // The naive backend sees the same scene: its image must equal Embree's within the
-// tolerance of the backend-agreement tests (1e-4 on all but 0.1% of pixels).
-TEST_P(Golden, naive_backend_gives_the_embree_image) {
+// tolerance of the backend-agreement tests (1e-4 on all but 0.1% of pixels). Only the scenes
+// marked "naive" (the others are too large for the brute-force backend in CI).
+class GoldenNaive : public ::testing::TestWithParam<GoldenScene> {};
+
+TEST_P(GoldenNaive, naive_backend_gives_the_embree_image) {
   const GoldenScene& g = GetParam();
-  if (!g.compare_naive) GTEST_SKIP() << "too large for the brute-force backend in CI";
   const std::string path = scene_path(g);
-  if (path.empty()) GTEST_SKIP() << g.scene << " is not here";
   const Scene scene = load_golden_scene(g, path);
   const Film embree = render(scene, false), naive = render(scene, true);
   size_t differing = 0;
@@ -190,7 +187,16 @@ TEST_P(Golden, naive_backend_gives_the_embree_image) {
   EXPECT_LE(double(differing), 0.001 * double(embree.pixels().size())) << differing << " pixels differ";
 }
 
+std::vector<GoldenScene> naive_golden_scenes() {
+  std::vector<GoldenScene> scenes;
+  for (const GoldenScene& g : read_golden_scenes())
+    if (g.compare_naive) scenes.push_back(g);
+  return scenes;
+}
+
 INSTANTIATE_TEST_SUITE_P(Scenes, Golden, ::testing::ValuesIn(read_golden_scenes()),
+                         [](const ::testing::TestParamInfo<GoldenScene>& info) { return info.param.name; });
+INSTANTIATE_TEST_SUITE_P(Scenes, GoldenNaive, ::testing::ValuesIn(naive_golden_scenes()),
                          [](const ::testing::TestParamInfo<GoldenScene>& info) { return info.param.name; });
 
 }  // namespace

@@ -442,10 +442,9 @@ struct RenderComparison {
 };
 
 // Renders an SPD scene at 64x64 with Embree and with the naive backend, and prints how
-// the two differ. Empty if the shared data is absent.
-std::optional<RenderComparison> compare_with_embree(const std::string& file, const NaiveOptions& options) {
+// the two differ.
+RenderComparison compare_with_embree(const std::string& file, const NaiveOptions& options) {
   const std::string path = testing::spd_scene(file);
-  if (path.empty()) return std::nullopt;
   Scene scene = load_scene(path);
   scene.settings.width = scene.settings.height = 64;
   const Film embree = testing::render_with_embree(scene);
@@ -466,9 +465,8 @@ std::optional<RenderComparison> compare_with_embree(const std::string& file, con
 }
 
 void expect_render_matches_embree(const std::string& file, const NaiveOptions& options) {
-  const auto result = compare_with_embree(file, options);
-  if (!result) GTEST_SKIP() << file << " not found (shared data absent)";
-  EXPECT_LE(result->pixels_over, result->allowed) << file;
+  const RenderComparison result = compare_with_embree(file, options);
+  EXPECT_LE(result.pixels_over, result.allowed) << file;
 }
 
 // With the stable ray/sphere test, the formulation Embree's sphere callback uses, any
@@ -488,9 +486,8 @@ TEST(NaiveRender, tetra_matches_embree) { expect_render_matches_embree("tetra.nf
 TEST(NaiveRender, textbook_sphere_methods_differ_from_embree_only_where_spheres_are_small_and_far) {
   for (SphereMethod method : {SphereMethod::Geometric, SphereMethod::Algebraic}) {
     for (const char* file : {"balls.nff", "mount.nff", "jacks.nff"}) compare_with_embree(file, {method});
-    const auto triangles_only = compare_with_embree("tetra.nff", {method});
-    if (!triangles_only) GTEST_SKIP() << "shared data absent";
-    EXPECT_EQ(triangles_only->pixels_over, 0);
+    const RenderComparison triangles_only = compare_with_embree("tetra.nff", {method});
+    EXPECT_EQ(triangles_only.pixels_over, 0);
   }
 }
 

@@ -200,12 +200,14 @@ TEST(PlyReader, LoadSceneRendersAPlyFileDirectlyWithDefaultCameraAndLights) {
 }
 
 // The real large mesh, where scripts/fetch-dragon has cached it ($DURER_DRAGON, else
-// ~/.cache/durer/dragon/dragon_vrip.ply): its published counts.
-TEST(PlyReader, ReadsTheStanfordDragon) {
+// ~/.cache/durer/dragon/dragon_vrip.ply): its published counts. The model is a download, not
+// part of the repository, so the test is opt-in (ctest lists it as disabled):
+//   scripts/fetch-dragon && build/bin/ply_reader_test --gtest_also_run_disabled_tests --gtest_filter='*Dragon*'
+TEST(PlyReader, DISABLED_ReadsTheStanfordDragon) {
   std::string path;
   if (const char* env = std::getenv("DURER_DRAGON"); env && *env) path = env;
   else if (const char* home = std::getenv("HOME")) path = std::string(home) + "/.cache/durer/dragon/dragon_vrip.ply";
-  if (path.empty() || !fs::exists(path)) GTEST_SKIP() << "no dragon (run scripts/fetch-dragon)";
+  ASSERT_TRUE(!path.empty() && fs::exists(path)) << "no dragon at '" << path << "' (run scripts/fetch-dragon)";
   const PolygonMesh mesh = durer::read_ply_file(path);
   EXPECT_EQ(mesh.positions.size(), 437645u);
   EXPECT_TRUE(mesh.all_triangles());

@@ -1,5 +1,6 @@
 // Tests for the SPD-style scene generators (io/spd_generators.h).
 #include "io/spd_generators.h"
+#include "tests/test_support.h"
 
 #include <gtest/gtest.h>
 
@@ -48,25 +49,10 @@ long sphereflake_spheres(int level) {  // sum_{k=0..level} 9^k
   return total;
 }
 
-// shared/spd, found through DURER_SHARED_DIR or by walking up from the current
-// directory to a folder that holds shared/spd; empty if there is none.
-std::string reference_dir() {
-  if (const char* env = std::getenv("DURER_SHARED_DIR")) {
-    const std::string dir = std::string(env) + "/spd";
-    if (std::ifstream(dir + "/balls.nff")) return dir;
-  }
-  std::string up = ".";
-  for (int depth = 0; depth < 8; ++depth, up += "/..") {
-    const std::string dir = up + "/shared/spd";
-    if (std::ifstream(dir + "/balls.nff")) return dir;
-  }
-  return {};
-}
-
+// A reference NFF file written by Eric Haines' SPD programs (tests/data/spd.tar.gz, unpacked
+// by CMake into the build tree).
 std::string read_reference(const std::string& file) {
-  const std::string dir = reference_dir();
-  if (dir.empty()) return {};
-  std::ifstream in(dir + "/" + file);
+  std::ifstream in(durer::testing::spd_scene(file));
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
@@ -186,7 +172,7 @@ TEST(SpdGenerators, size_out_of_range_throws_naming_the_generator) {
 
 TEST(SpdGenerators, sphereflake_at_default_size_has_as_many_spheres_as_the_reference) {
   const std::string ref = read_reference("balls.nff");
-  if (ref.empty()) GTEST_SKIP() << "shared/spd/balls.nff not found (set DURER_SHARED_DIR)";
+  ASSERT_FALSE(ref.empty());
   const std::string ours = generate("balls", default_size("balls"));
   EXPECT_EQ(count_records(ours), count_records(ref));
   EXPECT_EQ(count_records(ours).at("s"), 7381);
@@ -194,13 +180,13 @@ TEST(SpdGenerators, sphereflake_at_default_size_has_as_many_spheres_as_the_refer
 
 TEST(SpdGenerators, sphereflake_at_default_size_has_the_reference_view_lights_floor_and_materials) {
   const std::string ref = read_reference("balls.nff");
-  if (ref.empty()) GTEST_SKIP() << "shared/spd/balls.nff not found (set DURER_SHARED_DIR)";
+  ASSERT_FALSE(ref.empty());
   EXPECT_EQ(header_of(generate("balls", default_size("balls")), "s "), header_of(ref, "s "));
 }
 
 TEST(SpdGenerators, sphereflake_at_default_size_matches_the_reference_spheres_to_1e_5) {
   const std::string ref = read_reference("balls.nff");
-  if (ref.empty()) GTEST_SKIP() << "shared/spd/balls.nff not found (set DURER_SHARED_DIR)";
+  ASSERT_FALSE(ref.empty());
   const auto ours = lines_of(generate("balls", default_size("balls")));
   const auto theirs = lines_of(ref);
   ASSERT_EQ(ours.size(), theirs.size());
@@ -223,7 +209,7 @@ TEST(SpdGenerators, sphereflake_at_default_size_matches_the_reference_spheres_to
 
 TEST(SpdGenerators, tetra_at_default_size_has_as_many_triangles_as_the_reference_and_its_view) {
   const std::string ref = read_reference("tetra.nff");
-  if (ref.empty()) GTEST_SKIP() << "shared/spd/tetra.nff not found (set DURER_SHARED_DIR)";
+  ASSERT_FALSE(ref.empty());
   const std::string ours = generate("tetra", default_size("tetra"));
   EXPECT_EQ(count_records(ours), count_records(ref));
   EXPECT_EQ(count_records(ours).at("p"), 4096);
@@ -232,7 +218,7 @@ TEST(SpdGenerators, tetra_at_default_size_has_as_many_triangles_as_the_reference
 
 TEST(SpdGenerators, mount_at_default_size_has_as_many_triangles_and_spheres_as_the_reference) {
   const std::string ref = read_reference("mount.nff");
-  if (ref.empty()) GTEST_SKIP() << "shared/spd/mount.nff not found (set DURER_SHARED_DIR)";
+  ASSERT_FALSE(ref.empty());
   const std::string ours = generate("mount", default_size("mount"));
   EXPECT_EQ(count_records(ours), count_records(ref));
   EXPECT_EQ(count_records(ours).at("p"), 8192);

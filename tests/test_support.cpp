@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <random>
+#include <stdexcept>
 #include <string>
 
 #include "renderer/intersector.h"
@@ -24,20 +25,14 @@ namespace fs = std::filesystem;
 
 namespace durer::testing {
 
-std::string shared_dir() {
-  if (const char* env = std::getenv("DURER_SHARED_DIR"); env && *env) return env;
-  for (fs::path dir = fs::path(DURER_SOURCE_DIR); !dir.empty() && dir != dir.root_path(); dir = dir.parent_path()) {
-    if (fs::is_directory(dir / "shared" / "spd")) return (dir / "shared").string();
-    if (fs::is_directory(dir.parent_path() / "shared" / "spd")) return (dir.parent_path() / "shared").string();
-  }
-  return "";
-}
+std::string test_data_dir() { return DURER_TEST_DATA_DIR; }
+
+std::string spd_dir() { return DURER_TEST_SPD_DIR; }
 
 std::string spd_scene(const std::string& name) {
-  const std::string dir = shared_dir();
-  if (dir.empty()) return "";
-  const fs::path p = fs::path(dir) / "spd" / name;
-  return fs::exists(p) ? p.string() : "";
+  const fs::path p = fs::path(spd_dir()) / name;
+  if (!fs::exists(p)) throw std::runtime_error(p.string() + " is missing: CMake unpacks it from tests/data/spd.tar.gz");
+  return p.string();
 }
 
 Film render_with_embree(const Scene& scene, int threads) {

@@ -8,9 +8,11 @@
 
 namespace durer::testing {
 
-// ../shared next to the checkout (or $DURER_SHARED_DIR); empty if absent.
-std::string shared_dir();
-// A file under shared/spd, or empty if the shared data is absent.
+// tests/data in the source tree: the Khronos glTF models (gltf/) and the peer references.
+std::string test_data_dir();
+// The SPD scenes, unpacked from tests/data/spd.tar.gz into the build tree.
+std::string spd_dir();
+// The path of SPD scene `name` (e.g. "balls.nff"); throws std::runtime_error if it is not there.
 std::string spd_scene(const std::string& name);
 
 // Renders with the Embree backend and the Whitted integrator.
