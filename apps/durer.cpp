@@ -98,8 +98,7 @@ struct SettingOverrides {
                    "Embree backend's triangle test: watertight (default: durer's watertight test of Woop et al. "
                    "2013, four triangles at a time, in Embree's BVH; no ray passes between triangles, even "
                    "exactly at a shared vertex) or embree (Embree's own robust triangles: about 1.5-2.7x faster "
-                   "per ray, but about 1 in 3,000 rays aimed exactly at a vertex passes through; README \"Where "
-                   "methods fail\")")
+                   "per ray, but about 1 in 3,000 rays aimed exactly at a vertex passes through; docs/stability.md)")
         ->check(CLI::IsMember(std::vector<std::string>{"watertight", "embree"}));
     app.add_flag_callback(
         "--watertight", [this] { accel.triangles = "watertight"; },
@@ -404,8 +403,9 @@ int run_spd(const std::string& name, std::optional<int> size, const std::string&
 
 int main(int argc, char** argv) {
   using namespace durer;
-  CLI::App app{"durer: an Embree-backed Whitted and distribution ray tracer.\n"
-               "Scenes: NFF (Eric Haines' SPD format) and durer's JSON format (README, 'Scene format')."};
+  CLI::App app{"durer: an Embree-backed ray tracer: Whitted, distribution and path tracing.\n"
+               "Scenes: NFF (Eric Haines' SPD format), durer's JSON format, glTF 2.0, PLY and OBJ "
+               "(docs/scene-formats.md)."};
   app.set_version_flag("--version", std::string("durer ") + kVersion);
   app.require_subcommand(1);
 
