@@ -10,7 +10,7 @@
 // emissive material an area light. Without a camera, or without punctual lights, the
 // default view of io/default_view.h is used.
 //
-// Materials and their textures are mapped onto durer's Phong/Whitted model as the README's
+// Materials and their textures are mapped onto durer's Phong/Whitted model as docs/scene-formats.md's
 // "glTF materials" table documents (shading/material.cpp pbr_to_phong does the mapping);
 // textures are decoded and looked up by io/oiio_texture.h. What is not mapped is warned
 // about once per process.

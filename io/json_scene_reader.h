@@ -1,4 +1,4 @@
-// durer's own JSON scene format, for what NFF cannot say (README, "Scene format").
+// durer's own JSON scene format, for what NFF cannot say (docs/scene-formats.md).
 #pragma once
 
 #include <string>

@@ -108,7 +108,7 @@ struct Material {
 };
 
 // The documented mapping of glTF's metallic-roughness model onto durer's Phong/Whitted one
-// (README "glTF materials"); it sets colour, kd, ks, specular colour, shininess, the glossy
+// (docs/scene-formats.md, "glTF materials"); it sets colour, kd, ks, specular colour, shininess, the glossy
 // exponents and the transmission weight and tint of `m` from `p`.
 void pbr_to_phong(const MetallicRoughness& p, Material& m);
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Writes the dispersion and absorption showcase scenes into assets/scenes/ (see
-scripts/README-spectral-section.md): a prism before a white stripe, a diamond sphereflake,
+"""Writes the dispersion and absorption showcase scenes into assets/scenes/ (described in
+docs/rendering.md, "Spectral rendering"): a prism before a white stripe, a diamond sphereflake,
 and coloured glass whose absorption grows with thickness."""
 import json, math, os
 

@@ -34,7 +34,7 @@ struct EmbreeOptions {
   // Triangles as Embree user geometry with durer's watertight test (Woop, Benthin and Wald
   // 2013, renderer/watertight_triangle.h) instead of Embree's own triangles. On by default:
   // Embree's robust triangles let about one ray in 3,000 aimed at a shared vertex pass
-  // through the mesh, the watertight test none (README "Where methods fail"). Off
+  // through the mesh, the watertight test none (docs/stability.md). Off
   // (`--triangles embree`) trades that for Embree's faster native triangle test.
   bool watertight_triangles = true;
   EmbreeBuildStats* build_stats = nullptr;  // when set, filled in by the build
