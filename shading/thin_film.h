@@ -1,12 +1,12 @@
 // Thin-film interference (KHR_materials_iridescence; Belcour & Barla, "A Practical Extension
 // to Microfacet Theory for the Modeling of Varying Iridescence", SIGGRAPH 2017): the reflectance
 // of a dielectric film of index eta2 and thickness d between the outside medium (index 1) and a
-// substrate of index eta3, from the Airy summation of the waves reflected back and forth in
+// substrate of index eta3, from the Airy summation of the beams reflected back and forth in
 // the film.
 //
 // Per wavelength it is exact for real indices (no absorption): with the Fresnel amplitude
 // coefficients r12 (outside → film) and r23 (film → substrate) of one polarisation, and the
-// phase difference delta = (4 pi / lambda) eta2 d cos theta2 between successive waves,
+// phase difference delta = (4 pi / lambda) eta2 d cos theta2 between successive beams,
 //   R = (r12² + r23² + 2 r12 r23 cos delta) / (1 + r12² r23² + 2 r12 r23 cos delta),
 // averaged over the s and p polarisations (unpolarised light). eta2 >= 1 and eta3 >= 1 leave
 // no total internal reflection, so every amplitude is real.

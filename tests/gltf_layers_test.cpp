@@ -95,7 +95,7 @@ TEST(ThinFilm, no_film_is_the_substrates_fresnel_and_a_quarter_wave_coating_canc
   // d = 0: the dielectric Fresnel reflectance of the substrate.
   for (float c : {1.0f, 0.7f, 0.2f})
     EXPECT_NEAR(thin_film_reflectance(c, 1.38f, 1.5f, 0.0f, 550.0f), fresnel_dielectric(c, 1.0f, 1.5f), 1e-5f);
-  // An anti-reflection coating of index sqrt(1.5) a quarter wave thick (lambda / (4 eta2))
+  // An anti-reflection coating of index sqrt(1.5) a quarter wavelength thick (lambda / (4 eta2))
   // reflects nothing at normal incidence at that wavelength.
   const float eta2 = std::sqrt(1.5f);
   EXPECT_NEAR(thin_film_reflectance(1.0f, eta2, 1.5f, 550.0f / (4.0f * eta2), 550.0f), 0.0f, 1e-6f);
