@@ -474,7 +474,7 @@ class MaterialReader {
     m.alpha = alpha;
     // A volume is entered through its front and left through its back, so its boundary is
     // never culled: KHR_materials_volume makes doubleSided irrelevant to it.
-    if (m.is_dielectric() && !m.thin_walled) m.cull_back_faces = false;
+    if (m.pbr.transmission > 0 && !m.thin_walled) m.cull_back_faces = false;
     const auto finite = [](float x) { return std::isfinite(x); };
     if (!is_finite(m.color) || !is_finite(m.specular_color) || !is_finite(m.emission) || !is_finite(m.absorption) ||
         !is_finite(m.transmission_color) || !finite(m.kd) || !finite(m.ks) || !finite(m.shininess) ||

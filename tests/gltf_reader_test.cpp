@@ -476,7 +476,10 @@ TEST(GltfReader, EverySampleModelRendersWithoutNonFiniteSamples) {
       ++models;
     }
   }
-  EXPECT_EQ(models, 9);  // every folder of tests/data/gltf holds one model
+  // Every folder of tests/data/gltf holds one model.
+  int folders = 0;
+  for (const auto& dir : fs::directory_iterator(fs::path(DURER_TEST_DATA_DIR) / "gltf")) folders += dir.is_directory();
+  EXPECT_EQ(models, folders);
 }
 
 }  // namespace
