@@ -24,6 +24,7 @@
 #include "shading/light_sampling.h"
 #include "shading/path_integrator.h"
 #include "shading/whitted_integrator.h"
+#include "tests/base64.h"
 #include "tests/test_support.h"
 
 namespace fs = std::filesystem;
@@ -34,21 +35,6 @@ namespace {
 using durer::Rgb;
 using durer::Scene;
 using durer::Vec3;
-
-std::string base64(const std::string& bytes) {
-  static const char* kDigits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (size_t i = 0; i < bytes.size(); i += 3) {
-    const uint32_t b0 = uint8_t(bytes[i]), b1 = i + 1 < bytes.size() ? uint8_t(bytes[i + 1]) : 0,
-                   b2 = i + 2 < bytes.size() ? uint8_t(bytes[i + 2]) : 0;
-    const uint32_t v = (b0 << 16) | (b1 << 8) | b2;
-    out += kDigits[(v >> 18) & 63];
-    out += kDigits[(v >> 12) & 63];
-    out += i + 1 < bytes.size() ? kDigits[(v >> 6) & 63] : '=';
-    out += i + 2 < bytes.size() ? kDigits[v & 63] : '=';
-  }
-  return out;
-}
 
 // A glTF written piece by piece: one buffer (a data URI), accessors appended to it, and the
 // rest of the document as JSON the test fills in.
@@ -74,7 +60,7 @@ struct GltfBuilder {
   }
   int indices(const std::vector<uint32_t>& v) { return add(v.data(), v.size() * 4, 5125, "SCALAR", v.size()); }
   std::string write(const fs::path& path) {
-    doc["buffers"] = {{{"byteLength", buffer.size()}, {"uri", "data:application/octet-stream;base64," + base64(buffer)}}};
+    doc["buffers"] = {{{"byteLength", buffer.size()}, {"uri", "data:application/octet-stream;base64," + durer::testing::base64(buffer)}}};
     std::ofstream(path) << doc.dump();
     return path.string();
   }

@@ -31,6 +31,7 @@
 #include "shading/thin_film.h"
 #include "shading/whitted_integrator.h"
 #include "tests/chi2.h"
+#include "tests/base64.h"
 #include "tests/test_support.h"
 
 namespace fs = std::filesystem;
@@ -417,21 +418,6 @@ TEST(GltfLayers, default_factors_leave_the_base_unchanged_and_extensions_modulat
 // ---------------------------------------------------------------------------------------------
 // The reader and whole renders
 
-std::string base64(const std::string& bytes) {
-  static const char* kDigits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (size_t i = 0; i < bytes.size(); i += 3) {
-    uint32_t v = uint32_t(uint8_t(bytes[i])) << 16;
-    if (i + 1 < bytes.size()) v |= uint32_t(uint8_t(bytes[i + 1])) << 8;
-    if (i + 2 < bytes.size()) v |= uint32_t(uint8_t(bytes[i + 2]));
-    out += kDigits[(v >> 18) & 63];
-    out += kDigits[(v >> 12) & 63];
-    out += i + 1 < bytes.size() ? kDigits[(v >> 6) & 63] : '=';
-    out += i + 2 < bytes.size() ? kDigits[v & 63] : '=';
-  }
-  return out;
-}
-
 template <typename T>
 void append(std::string& buffer, T value) {
   buffer.append(reinterpret_cast<const char*>(&value), sizeof value);
@@ -446,7 +432,7 @@ json mesh_document(const std::vector<Vec3>& positions, const std::vector<uint32_
   for (uint32_t i : indices) append(buffer, i);
   json doc;
   doc["asset"] = {{"version", "2.0"}};
-  doc["buffers"] = json::array({{{"byteLength", buffer.size()}, {"uri", "data:application/octet-stream;base64," + base64(buffer)}}});
+  doc["buffers"] = json::array({{{"byteLength", buffer.size()}, {"uri", "data:application/octet-stream;base64," + durer::testing::base64(buffer)}}});
   doc["bufferViews"] = json::array({{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", index_offset}},
                                      {{"buffer", 0}, {"byteOffset", index_offset}, {"byteLength", buffer.size() - index_offset}}});
   doc["accessors"] = json::array({{{"bufferView", 0}, {"componentType", 5126}, {"count", positions.size()}, {"type", "VEC3"}},
