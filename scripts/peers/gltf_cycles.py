@@ -3,7 +3,7 @@
 Runs inside Blender (it drives durer itself):
   blender -b --factory-startup --python scripts/peers/gltf_cycles.py -- \
       --durer build/bin/durer --gltf-dir /path/to/glTF-Sample-Models --out /tmp/gltf_cycles \
-      [--size 128] [--spp 256] [--images docs/images] [MODEL ...]
+      [--size 128] [--spp 256] [--images docs/images] [--appendix-b] [MODEL ...]
 
 For each model (default: DamagedHelmet MetalRoughSpheresNoTextures), read from
 GLTF_DIR/MODEL/glTF-Binary/MODEL.glb:
@@ -24,6 +24,9 @@ u = 1/4 along +X); Cycles' equirectangular lookup has u = 0 along -X, u = 1/4 al
 With the importer's axis change, durer's mapping is Cycles' with the lookup direction turned
 +90 degrees about Blender's Z (a Mapping node on the Generated coordinates). `--check-env`
 renders the bare environment in six axis directions with both renderers to show it.
+`--appendix-b` gives Cycles glTF's Appendix B material model built from nodes in place of the
+importer's Principled BSDFs (untextured ones only: MetalRoughSpheresNoTextures), to separate
+the material models' difference from the rest.
 
 Depth: durer's --max-depth counts bounces with 1 = direct light only (pbrt-v4); Cycles'
 max_bounces 0 is direct light only, so Cycles gets durer's max_depth minus one.
@@ -176,6 +179,52 @@ def import_model(glb):
     return lo, hi
 
 
+def appendix_b_materials():
+    """Replaces each untextured Principled BSDF by glTF 2.0 Appendix B built from Cycles nodes:
+    mix(metallic, dielectric, metal) with metal = Principled metallic 1 (GGX, Schlick's Fresnel
+    on the base colour, as glTF's conductor_fresnel) and dielectric = mix(Fresnel(1.5), Lambert,
+    white GGX) (the Fresnel node takes N.V where glTF takes V.H). Returns how many it replaced."""
+    done = 0
+    for mat in bpy.data.materials:
+        if not mat.use_nodes:
+            continue
+        nodes, links = mat.node_tree.nodes, mat.node_tree.links
+        for p in [n for n in nodes if n.type == "BSDF_PRINCIPLED"]:
+            ins = p.inputs
+            if any(ins[k].is_linked for k in ("Base Color", "Metallic", "Roughness", "Normal")):
+                continue
+            base = tuple(ins["Base Color"].default_value)
+            metallic, rough = ins["Metallic"].default_value, ins["Roughness"].default_value
+            outs = [l.to_socket for l in p.outputs["BSDF"].links]
+            metal = nodes.new("ShaderNodeBsdfPrincipled")
+            metal.inputs["Base Color"].default_value = base
+            metal.inputs["Metallic"].default_value = 1.0
+            metal.inputs["Roughness"].default_value = rough
+            metal.distribution = "GGX"
+            diff = nodes.new("ShaderNodeBsdfDiffuse")
+            diff.inputs["Color"].default_value = base
+            diff.inputs["Roughness"].default_value = 0.0
+            gloss = nodes.new("ShaderNodeBsdfGlossy")
+            gloss.distribution = "GGX"
+            gloss.inputs["Color"].default_value = (1, 1, 1, 1)
+            gloss.inputs["Roughness"].default_value = rough
+            fres = nodes.new("ShaderNodeFresnel")
+            fres.inputs["IOR"].default_value = 1.5
+            diel = nodes.new("ShaderNodeMixShader")
+            links.new(fres.outputs["Fac"], diel.inputs["Fac"])
+            links.new(diff.outputs["BSDF"], diel.inputs[1])
+            links.new(gloss.outputs["BSDF"], diel.inputs[2])
+            final = nodes.new("ShaderNodeMixShader")
+            final.inputs["Fac"].default_value = metallic
+            links.new(diel.outputs["Shader"], final.inputs[1])
+            links.new(metal.outputs["BSDF"], final.inputs[2])
+            for sock in outs:
+                links.new(final.outputs["Shader"], sock)
+            nodes.remove(p)
+            done += 1
+    return done
+
+
 def frame(lo, hi, fov_deg):
     """A camera in front (+Z), a little above and to the right, the bounding sphere filling the view."""
     c = [(a + b) / 2 for a, b in zip(lo, hi)]
@@ -303,6 +352,8 @@ def main():
     p.add_argument("--spp", type=int, default=256)
     p.add_argument("--fov", type=float, default=40.0)
     p.add_argument("--check-env", action="store_true")
+    p.add_argument("--appendix-b", action="store_true",
+                   help="Cycles with glTF's Appendix B from nodes in place of untextured Principled BSDFs")
     args = p.parse_args(argv)
     args.durer = os.path.abspath(args.durer)
     os.makedirs(args.out, exist_ok=True)
@@ -316,6 +367,8 @@ def main():
         set_render(args.size, args.spp)
         lo, hi = import_model(glb)
         cam_from, cam_at = frame(lo, hi, args.fov)
+        if args.appendix_b:
+            print(f"RESULT {model}: {appendix_b_materials()} Principled BSDFs replaced by Appendix B nodes", flush=True)
         set_world()
         set_camera(cam_from, cam_at, args.fov)
         cyc = os.path.join(args.out, f"{model}_cycles.exr")
@@ -341,7 +394,8 @@ def main():
                         "seconds_cycles": t_cycles, "seconds_durer": t_durer, "durer_command": " ".join(cmd)})
         if args.images:
             os.makedirs(args.images, exist_ok=True)
-            write_figure(os.path.join(args.images, f"gltf_cycles_{model}.png"), w, h, pc, pd)
+            suffix = "_appendix_b" if args.appendix_b else ""
+            write_figure(os.path.join(args.images, f"gltf_cycles_{model}{suffix}.png"), w, h, pc, pd)
         print(f"RESULT {model}: cycles " + " ".join(f"{v:.5f}" for v in mc) + " | durer " +
               " ".join(f"{v:.5f}" for v in md) + " | (durer-cycles)/cycles " +
               " ".join(f"{100 * v:+.2f}%" for v in rel) + f" | {t_cycles:.0f} s, {t_durer:.0f} s", flush=True)
