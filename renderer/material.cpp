@@ -9,6 +9,8 @@ namespace {
 // Phong exponents at or above this are mirrors for every purpose (the lobe is narrower than
 // a pixel at any distance a scene is seen from), so they are traced as one mirror ray.
 constexpr float kMirrorExponent = 10000.0f;
+// The smallest glossy exponent: a lobe of roughness 1, nearly uniform over the hemisphere.
+constexpr float kRoughestExponent = 1e-3f;
 
 }  // namespace
 
@@ -26,7 +28,9 @@ void pbr_to_phong(const MetallicRoughness& p, Material& m) {
   // 2 / alpha^2 - 2; glTF's alpha is roughness^2.
   const float alpha = std::max(roughness * roughness, 1e-3f);
   m.shininess = std::min(2.0f / (alpha * alpha) - 2.0f, kMirrorExponent);
-  const float lobe = m.shininess < kMirrorExponent ? m.shininess : 0.0f;
+  // 0 means a mirror to the Phong code, so the roughest lobe (n = 2/α² − 2 = 0 at α = 1, a
+  // cosine-free hemisphere) is kept just above it rather than turned into one.
+  const float lobe = m.shininess < kMirrorExponent ? std::max(m.shininess, kRoughestExponent) : 0.0f;
   m.glossy_exponent = lobe;
   m.transmittance = transmission * (1.0f - metallic);
   if (m.transmittance > 0) {
