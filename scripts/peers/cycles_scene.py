@@ -27,6 +27,7 @@ from mathutils import Matrix, Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import scenes  # noqa: E402
+from cycles_settings import unbiased_cycles  # noqa: E402
 
 
 def material(name, m, emission=None):
@@ -100,34 +101,8 @@ def build(s, width, height, spp):
     cam.matrix_world = m
     scene.camera = cam
 
-    r = scene.render
-    r.engine = "CYCLES"
-    r.resolution_x, r.resolution_y, r.resolution_percentage = width, height, 100
-    r.film_transparent = False
-    r.image_settings.file_format = "OPEN_EXR"
-    r.image_settings.color_depth = "32"
-    r.image_settings.exr_codec = "ZIP"
-    scene.view_settings.view_transform = "Standard"
-    scene.view_settings.look = "None"
-    scene.view_settings.exposure = 0
-    scene.view_settings.gamma = 1
-    c = scene.cycles
-    c.device = "CPU"
-    c.samples = spp
-    c.use_adaptive_sampling = False
-    c.use_denoising = False
-    c.pixel_filter_type = "BOX"
-    c.filter_width = 1.0
-    c.sample_clamp_direct = 0.0
-    c.sample_clamp_indirect = 0.0
-    c.blur_glossy = 0.0
-    c.light_sampling_threshold = 0.0
-    c.caustics_reflective = True
-    c.caustics_refractive = True
-    bounces = 0 if s.integrator == "direct" else s.max_depth - 1
-    c.max_bounces = c.diffuse_bounces = c.glossy_bounces = c.transmission_bounces = bounces
-    c.transparent_max_bounces = bounces
-    c.volume_bounces = 0
+    # Cycles' 0 bounces is direct light only; durer's max_depth counts one more.
+    unbiased_cycles(width, height, spp, 0 if s.integrator == "direct" else s.max_depth - 1)
 
 
 def main():

@@ -46,6 +46,9 @@ import time
 import bpy
 from mathutils import Matrix, Vector
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cycles_settings import unbiased_cycles  # noqa: E402
+
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 ENV = os.path.join(REPO, "assets", "environments", "sky_sun.exr")
 DURER_DEPTH = 8  # durer's default --max-depth
@@ -113,41 +116,9 @@ def set_camera(cam_from, cam_at, fov_deg):
 
 
 def set_render(size, spp, seed=0):
-    scene = bpy.context.scene
-    r = scene.render
-    r.engine = "CYCLES"
-    r.resolution_x = r.resolution_y = size
-    r.resolution_percentage = 100
-    r.film_transparent = False
-    r.threads_mode = "FIXED"
-    r.threads = 2
-    r.image_settings.file_format = "OPEN_EXR"
-    r.image_settings.color_depth = "32"
-    r.image_settings.exr_codec = "ZIP"
-    scene.view_settings.view_transform = "Standard"
-    scene.view_settings.look = "None"
-    scene.view_settings.exposure = 0
-    scene.view_settings.gamma = 1
-    c = scene.cycles
-    c.device = "CPU"
-    c.samples = spp
-    c.seed = seed
-    c.use_adaptive_sampling = False
-    c.use_denoising = False
-    c.pixel_filter_type = "BOX"
-    c.filter_width = 1.0
-    c.sample_clamp_direct = 0.0
-    c.sample_clamp_indirect = 0.0
-    c.blur_glossy = 0.0
-    c.light_sampling_threshold = 0.0
-    c.caustics_reflective = True
-    c.caustics_refractive = True
-    bounces = DURER_DEPTH - 1
-    c.max_bounces = c.diffuse_bounces = c.glossy_bounces = c.transmission_bounces = bounces
-    c.transparent_max_bounces = bounces
-    c.volume_bounces = 0
-    if hasattr(c, "use_light_tree"):  # Cycles 3.5 and later
-        c.use_light_tree = False
+    scene = unbiased_cycles(size, size, spp, DURER_DEPTH - 1, seed)
+    scene.render.threads_mode = "FIXED"
+    scene.render.threads = 2
 
 
 def render_cycles(path):
