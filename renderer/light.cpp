@@ -32,14 +32,7 @@ bool EmissiveTriangles::add(const Vec3& a, const Vec3& b, const Vec3& c, float m
 
 Rgb EmissiveTriangles::scale_at(size_t i, float b1, float b2) const {
   if (!texture) return Rgb(1.0f);
-  const SurfaceAttributes* c = &corners[3 * i];
-  const float b0 = 1.0f - b1 - b2;
-  SurfaceAttributes a;
-  for (int k = 0; k < kTexCoordSets; ++k) {
-    a.s[k] = c[0].s[k] * b0 + c[1].s[k] * b1 + c[2].s[k] * b2;
-    a.t[k] = c[0].t[k] * b0 + c[1].t[k] * b1 + c[2].t[k] * b2;
-  }
-  return texture->lookup(a).rgb;
+  return texture->lookup(SurfaceAttributes::blend(&corners[3 * i], b1, b2)).rgb;
 }
 
 float AreaLight::area() const {

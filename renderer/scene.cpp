@@ -64,13 +64,7 @@ float mean_emission_scale(const Texture& texture, const SurfaceAttributes* corne
   float sum = 0;
   int count = 0;
   const auto at = [&](float b1, float b2) {
-    const float b0 = 1.0f - b1 - b2;
-    SurfaceAttributes a;
-    for (int k = 0; k < kTexCoordSets; ++k) {
-      a.s[k] = corners[0].s[k] * b0 + corners[1].s[k] * b1 + corners[2].s[k] * b2;
-      a.t[k] = corners[0].t[k] * b0 + corners[1].t[k] * b1 + corners[2].t[k] * b2;
-    }
-    const Rgb c = texture.lookup(a).rgb;
+    const Rgb c = texture.lookup(SurfaceAttributes::blend(corners, b1, b2)).rgb;
     sum += std::max(0.0f, (c.x + c.y + c.z) / 3.0f);
     ++count;
   };

@@ -33,6 +33,17 @@ struct SurfaceAttributes {
     a.t[0] = t0;
     return a;
   }
+  // The texture coordinates at barycentrics (b1, b2) of a triangle whose corners have `c`
+  // (vertex colour left white).
+  static SurfaceAttributes blend(const SurfaceAttributes c[3], float b1, float b2) {
+    const float b0 = 1.0f - b1 - b2;
+    SurfaceAttributes a;
+    for (int k = 0; k < kTexCoordSets; ++k) {
+      a.s[k] = c[0].s[k] * b0 + c[1].s[k] * b1 + c[2].s[k] * b2;
+      a.t[k] = c[0].t[k] * b0 + c[1].t[k] * b1 + c[2].t[k] * b2;
+    }
+    return a;
+  }
 };
 
 // KHR_texture_transform's affine map of texture coordinates, T · R · S (offset, rotation
