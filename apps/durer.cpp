@@ -427,15 +427,18 @@ int run_trace(const std::string& scene_path, int px, int py, int sample, const S
   out["film_position"] = {traced.film_x, traced.film_y};
   out["radiance"] = {value.x, value.y, value.z};
   out["rays"] = {{"primary", 1}, {"shadow", traced.rays.shadow}, {"secondary", traced.rays.secondary}};
-  out["tree"] = ray_tree_to_json(tree, scene);
   // Indented for reading, except a deep tree: indentation grows with the depth, so a 10,000-deep
-  // mirror path would print gigabytes of spaces.
-  std::function<int(const RayTreeNode&)> depth_of = [&](const RayTreeNode& n) {
-    int d = 0;
-    for (const auto& c : n.children) d = std::max(d, depth_of(*c));
-    return d + 1;
-  };
-  std::cout << out.dump(depth_of(tree) <= 64 ? 2 : -1) << "\n";
+  // mirror path would print gigabytes of spaces. That one is written node by node.
+  if (tree.height() <= 64) {
+    out["tree"] = ray_tree_to_json(tree, scene);
+    std::cout << out.dump(2) << "\n";
+  } else {
+    std::string head = out.dump();
+    head.pop_back();  // the closing brace: the tree follows
+    std::cout << head << ",\"tree\":";
+    write_ray_tree_json(std::cout, tree, scene);
+    std::cout << "}\n";
+  }
   return 0;
 }
 

@@ -1,11 +1,14 @@
 #include "apps/ray_tree_json.h"
 
+#include <utility>
+#include <vector>
+
 namespace durer {
 namespace {
 nlohmann::json vec(const Vec3& v) { return {v.x, v.y, v.z}; }
-}  // namespace
 
-nlohmann::json ray_tree_to_json(const RayTreeNode& node, const Scene& scene) {
+// One node's own fields, without its children.
+nlohmann::json node_fields(const RayTreeNode& node, const Scene& scene) {
   nlohmann::json j;
   j["type"] = ray_kind_name(node.kind);
   j["depth"] = node.depth;
@@ -32,11 +35,53 @@ nlohmann::json ray_tree_to_json(const RayTreeNode& node, const Scene& scene) {
       j["hit"] = nullptr;
     }
   }
-  if (!node.children.empty()) {
-    j["children"] = nlohmann::json::array();
-    for (const auto& c : node.children) j["children"].push_back(ray_tree_to_json(*c, scene));
-  }
   return j;
+}
+}  // namespace
+
+nlohmann::json ray_tree_to_json(const RayTreeNode& node, const Scene& scene) {
+  nlohmann::json root = node_fields(node, scene);
+  std::vector<std::pair<const RayTreeNode*, nlohmann::json*>> pending{{&node, &root}};
+  while (!pending.empty()) {
+    const auto [n, j] = pending.back();
+    pending.pop_back();
+    if (n->children.empty()) continue;
+    nlohmann::json& children = (*j)["children"] = nlohmann::json::array();
+    for (const auto& c : n->children) children.push_back(node_fields(*c, scene));
+    // The array is complete, so pointers to its elements stay valid while they are filled.
+    for (size_t i = 0; i < n->children.size(); ++i) pending.push_back({n->children[i].get(), &children[i]});
+  }
+  return root;
+}
+
+void write_ray_tree_json(std::ostream& out, const RayTreeNode& node, const Scene& scene) {
+  struct Open {
+    const RayTreeNode* node;
+    size_t next_child;
+  };
+  std::vector<Open> open;
+  auto begin = [&](const RayTreeNode& n) {
+    std::string fields = node_fields(n, scene).dump();
+    if (n.children.empty()) {
+      out << fields;
+      return;
+    }
+    fields.pop_back();  // the closing brace: the children follow
+    out << fields << ",\"children\":[";
+    open.push_back({&n, 0});
+  };
+  begin(node);
+  while (!open.empty()) {
+    Open& top = open.back();
+    if (top.next_child < top.node->children.size()) {
+      if (top.next_child > 0) out << ',';
+      const RayTreeNode& child = *top.node->children[top.next_child++];
+      begin(child);  // may grow `open`: `top` is not used after it
+    } else {
+      out << "]}";
+      open.pop_back();
+    }
+  }
 }
 
 }  // namespace durer

@@ -196,8 +196,7 @@ TracedSample trace_pixel_sample(const Scene& scene, const Intersector& backend, 
   context.counters.primary = 1;
   TracedSample out;
   tree.kind = RayKind::Primary;
-  // Deep recursion needs the tracing threads' large stack, as the render's own samples do.
-  run_on_tracing_stack([&] { out.radiance = integrator->radiance_with_tree(ray, context, tree); });
+  out.radiance = integrator->radiance_with_tree(ray, context, tree);
   out.film_x = c.film_x;
   out.film_y = c.film_y;
   out.rays = context.counters;

@@ -370,35 +370,31 @@ Film render_image(const Scene& scene, const Intersector& intersector, const Inte
   const double cpu_start = process_cpu_seconds();
   {
     ProgressReporter reporter(progress, pixels_done, uint64_t(sx1 - sx0) * (sy1 - sy0), rays_done);
-    // On a thread with a worker's large stack: the calling thread traces tiles too, and deep
-    // Whitted recursion must not overflow its (usually 8 MB) stack.
-    run_on_tracing_stack([&] {
-      tbb::parallel_for(0, tiles_x * tiles_y, [&](int tile_index) {
-        enable_flush_denormals_on_this_thread();
-        const int x0 = sx0 + (tile_index % tiles_x) * tile, y0 = sy0 + (tile_index / tiles_x) * tile;
-        const int x1 = std::min(x0 + tile, sx1), y1 = std::min(y0 + tile, sy1);
-        FilmTile buffer = film.tile(x0, y0, x1, y1);
-        SampleCounts counts;
-        const TileRegion region{x0, y0, x1, y1};
-        switch (settings.pixel_sampling) {
-          case PixelSampling::Uniform:
-            sample_uniform(camera, intersector, integrator, settings, moving, region, buffer, counts);
-            break;
-          case PixelSampling::AdaptiveContrast:
-            sample_adaptive_contrast(camera, integrator, settings, moving, region, buffer, counts);
-            break;
-          case PixelSampling::AdaptiveVariance:
-            sample_adaptive_variance(camera, integrator, settings, moving, region, buffer, counts);
-            break;
-        }
-        film.add_tile(tile_index, std::move(buffer));
-        RayCounters& tile_counters = counts.rays;
-        samples_done += counts.camera_samples;
-        pixels_done += uint64_t(x1 - x0) * (y1 - y0);
-        rays_done += tile_counters.total();
-        std::lock_guard<std::mutex> lock(counters_mutex);
-        totals += tile_counters;
-      });
+    tbb::parallel_for(0, tiles_x * tiles_y, [&](int tile_index) {
+      enable_flush_denormals_on_this_thread();
+      const int x0 = sx0 + (tile_index % tiles_x) * tile, y0 = sy0 + (tile_index / tiles_x) * tile;
+      const int x1 = std::min(x0 + tile, sx1), y1 = std::min(y0 + tile, sy1);
+      FilmTile buffer = film.tile(x0, y0, x1, y1);
+      SampleCounts counts;
+      const TileRegion region{x0, y0, x1, y1};
+      switch (settings.pixel_sampling) {
+        case PixelSampling::Uniform:
+          sample_uniform(camera, intersector, integrator, settings, moving, region, buffer, counts);
+          break;
+        case PixelSampling::AdaptiveContrast:
+          sample_adaptive_contrast(camera, integrator, settings, moving, region, buffer, counts);
+          break;
+        case PixelSampling::AdaptiveVariance:
+          sample_adaptive_variance(camera, integrator, settings, moving, region, buffer, counts);
+          break;
+      }
+      film.add_tile(tile_index, std::move(buffer));
+      RayCounters& tile_counters = counts.rays;
+      samples_done += counts.camera_samples;
+      pixels_done += uint64_t(x1 - x0) * (y1 - y0);
+      rays_done += tile_counters.total();
+      std::lock_guard<std::mutex> lock(counters_mutex);
+      totals += tile_counters;
     });
   }
   Film image = film.finish();

@@ -2,7 +2,6 @@
 // every thread that calls into the intersector (Embree's advice for speed; REFERENCE.md).
 #pragma once
 
-#include <functional>
 #include <memory>
 
 namespace durer {
@@ -18,12 +17,6 @@ class TracingThreads {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-// Runs `f` on a thread of its own with the stack TracingThreads gives TBB's workers (256 MB,
-// reserved rather than committed), FTZ/DAZ set, and waits for it; an exception `f` throws is
-// rethrown here. For work that recurses deeply on the calling thread, which joins TBB's
-// parallel loops with the stack it was started with.
-void run_on_tracing_stack(const std::function<void()>& f);
 
 // Sets FTZ and DAZ in this thread's MXCSR.
 void enable_flush_denormals_on_this_thread();

@@ -367,19 +367,67 @@ Rgb WhittedDirectLighting::area_lighting(const Hit& hit, const Material& m, cons
 
 
 // ---------------------------------------------------------------------------------------
-// The recursion, once for RGB and once at sampled wavelengths.
+// The walk of a sample's ray tree, once for RGB and once at sampled wavelengths.
+
+// A ray waiting to be traced. A sample of a glossy or rough-transmission lobe draws its
+// direction only when it is taken off the stack, so that the random stream is used in the
+// order of the recursive formulation (each sample's subtree before the next sample's
+// direction).
+template <typename Lanes>
+struct BasicWhittedIntegrator<Lanes>::PendingRay {
+  Ray ray;          // a lobe sample: its time only, until drawn
+  Spectrum weight;  // the weight of this ray's radiance in the pixel
+  MediumStack media;
+  int depth = 0;
+  int holes = 0;  // open surfaces this ray has passed through (bounded by kMaxHolePasses)
+  bool hero_only = false;
+  // The ray tree, when recorded: the node the ray adds its child to (`new_child`) or continues
+  // (a ray through a hole), the record of the ray whose radiance this one is part of, and its
+  // weight in that radiance.
+  RayTreeNode* node = nullptr;
+  bool new_child = false;
+  RayKind kind = RayKind::Primary;
+  int parent = -1;
+  Spectrum factor;
+  // A lobe sample (lobe_count > 0): sample `lobe_index` of `lobe_count`, stratified, from the
+  // cos^n lobe about `axis`, leaving the surface at `site`; directions with dot(w, side) <= 0
+  // carry nothing but count in the mean (their share of the weight is dropped).
+  int lobe_index = 0, lobe_count = 0;
+  Vec3 axis, side;
+  float exponent = 0;
+  Vec3 site_point, site_normal;  // the hit's point, geometric normal and offset bound:
+  float site_offset = 0;         // what spawn_ray reads
+};
+
+template <typename Lanes>
+struct BasicWhittedIntegrator<Lanes>::Walk {
+  // The recorded tree's rays: each one's own light, and what its children have added, summed
+  // back to the root once the walk is over (children come after their parent).
+  struct Record {
+    int parent;
+    Spectrum factor;  // weight in the parent's radiance
+    Spectrum value;   // own light, then plus the children's
+    RayTreeNode* node;
+    bool sets_radiance;  // false for the segment before a hole: the node holds the one after it
+    bool hero_only;
+  };
+  std::vector<PendingRay> pending;
+  std::vector<Record> records;
+  Spectrum sum;
+  bool recording = false;
+};
 
 template <typename Lanes>
 Rgb BasicWhittedIntegrator<Lanes>::radiance(const Ray& camera_ray, SampleContext& context) const {
   const Lanes lanes = Lanes::for_sample(context);
-  return lanes.to_rgb(trace(camera_ray, 0, Lanes::uniform(1.0f), lanes, MediumStack{}, context, nullptr));
+  return lanes.to_rgb(estimate(camera_ray, false, nullptr, lanes, context, nullptr, nullptr));
 }
 
 template <typename Lanes>
 Rgb BasicWhittedIntegrator<Lanes>::radiance_from_first_hit(const Ray& camera_ray, const Hit* hit,
                                                            SampleContext& context) const {
   const Lanes lanes = Lanes::for_sample(context);
-  return lanes.to_rgb(shade(camera_ray, hit, 0, Lanes::uniform(1.0f), lanes, MediumStack{}, context, nullptr));
+  return lanes.to_rgb(estimate(camera_ray, true, hit, lanes, context, nullptr, nullptr));
 }
 
 template <typename Lanes>
@@ -396,8 +444,8 @@ void BasicWhittedIntegrator<Lanes>::radiance_from_first_hits(const Ray* camera_r
     // The shadow packets drew nothing from the streams: each lane's wavelengths come first,
     // as in radiance().
     const Lanes lanes = Lanes::for_sample(contexts[i]);
-    out[i] = lanes.to_rgb(shade(camera_rays[i], found[i] ? &hits[i] : nullptr, 0, Lanes::uniform(1.0f), lanes,
-                                MediumStack{}, contexts[i], nullptr, 0, &traced[i]));
+    out[i] = lanes.to_rgb(
+        estimate(camera_rays[i], true, found[i] ? &hits[i] : nullptr, lanes, contexts[i], nullptr, &traced[i]));
   }
 }
 
@@ -406,7 +454,7 @@ Rgb BasicWhittedIntegrator<Lanes>::radiance_with_tree(const Ray& camera_ray, Sam
                                                       RayTreeNode& tree) const {
   tree.kind = RayKind::Primary;
   const Lanes lanes = Lanes::for_sample(context);
-  return lanes.to_rgb(trace(camera_ray, 0, Lanes::uniform(1.0f), lanes, MediumStack{}, context, &tree));
+  return lanes.to_rgb(estimate(camera_ray, false, nullptr, lanes, context, &tree, nullptr));
 }
 
 template <typename Lanes>
@@ -415,45 +463,78 @@ SampledSpectrum BasicWhittedIntegrator<Lanes>::spectral_radiance(const Ray& came
                                                                  SampleContext& context) const {
   if constexpr (Lanes::kSpectral) {
     const Lanes lanes(wavelengths);
-    return trace(camera_ray, 0, Lanes::uniform(1.0f), lanes, MediumStack{}, context, nullptr);
+    return estimate(camera_ray, false, nullptr, lanes, context, nullptr, nullptr);
   } else {
     throw std::logic_error("spectral_radiance needs the spectral integrator");
   }
 }
 
 template <typename Lanes>
-auto BasicWhittedIntegrator<Lanes>::trace_lobe(const Hit& hit, float time, const Vec3& axis, float exponent,
-                                               const Vec3& side, int count, const Spectrum& branch, const Lanes& lanes,
-                                               const MediumStack& media, RayKind kind, int depth,
-                                               SampleContext& context, RayTreeNode* node) const -> Spectrum {
-  const Frame lobe = Frame::from_normal(axis);
-  Spectrum sum = Lanes::uniform(0.0f);
-  for (int i = 0; i < count; ++i) {
-    float u1, u2;
-    pattern_sample(SamplePattern::Stratified, i, count, context.rng, u1, u2);
-    const Vec3 w = lobe.to_world(sample_cosine_power(u1, u2, exponent));
-    if (dot(w, side) <= 0) continue;
-    ++context.counters.secondary;
-    RayTreeNode* child = node ? node->add_child(kind) : nullptr;
-    sum += trace(spawn_ray(hit, w, time, options_.ray_offset), depth + 1, branch, lanes, media, context, child);
+auto BasicWhittedIntegrator<Lanes>::estimate(const Ray& camera_ray, bool hit_known, const Hit* first_hit,
+                                             const Lanes& lanes, SampleContext& context, RayTreeNode* tree,
+                                             const PointShadows* traced) const -> Spectrum {
+  // One walk per thread, reused: its stack keeps the capacity the deepest sample needed.
+  static thread_local Walk walk;
+  walk.pending.clear();
+  walk.records.clear();
+  walk.sum = Lanes::uniform(0.0f);
+  walk.recording = tree != nullptr;
+
+  PendingRay root;
+  root.ray = camera_ray;
+  root.weight = Lanes::uniform(1.0f);
+  root.node = tree;
+  root.factor = Lanes::uniform(1.0f);
+  {
+    Hit hit;
+    const Hit* found = first_hit;
+    if (!hit_known) found = intersector_.intersect(camera_ray, hit) ? &hit : nullptr;
+    shade(root, lanes, found, context, walk, traced);
   }
-  return sum / float(count);
+  Lanes ray_lanes = lanes;
+  while (!walk.pending.empty()) {
+    PendingRay ray = std::move(walk.pending.back());
+    walk.pending.pop_back();
+    if (ray.lobe_count > 0) {
+      float u1, u2;
+      pattern_sample(SamplePattern::Stratified, ray.lobe_index, ray.lobe_count, context.rng, u1, u2);
+      const Vec3 w = Frame::from_normal(ray.axis).to_world(sample_cosine_power(u1, u2, ray.exponent));
+      if (dot(w, ray.side) <= 0) continue;
+      Hit site;
+      site.point = ray.site_point;
+      site.geometric_normal = ray.site_normal;
+      site.offset_scale = ray.site_offset;
+      ray.ray = spawn_ray(site, w, ray.ray.time, options_.ray_offset);
+      ++context.counters.secondary;
+    }
+    if (ray.node && ray.new_child) ray.node = ray.node->add_child(ray.kind);
+    ray_lanes.hero_only = ray.hero_only;
+    Hit hit;
+    const bool found = intersector_.intersect(ray.ray, hit);
+    shade(ray, ray_lanes, found ? &hit : nullptr, context, walk, nullptr);
+  }
+
+  if (walk.recording) {
+    // Children were recorded after their parents: summing from the last record back gives
+    // every ray its subtree's radiance, as the recursive formulation returns it.
+    for (int i = int(walk.records.size()) - 1; i >= 0; --i) {
+      const typename Walk::Record& r = walk.records[i];
+      if (r.sets_radiance && r.node) {
+        ray_lanes.hero_only = r.hero_only;
+        r.node->radiance = ray_lanes.to_rgb(r.value);
+      }
+      if (r.parent >= 0) walk.records[r.parent].value += r.factor * r.value;
+    }
+  }
+  return walk.sum;
 }
 
 template <typename Lanes>
-auto BasicWhittedIntegrator<Lanes>::trace(const Ray& ray, int depth, const Spectrum& weight, const Lanes& lanes,
-                                          const MediumStack& media, SampleContext& context, RayTreeNode* node,
-                                          int holes) const -> Spectrum {
-  Hit hit;
-  const bool found = intersector_.intersect(ray, hit);
-  return shade(ray, found ? &hit : nullptr, depth, weight, lanes, media, context, node, holes);
-}
-
-template <typename Lanes>
-auto BasicWhittedIntegrator<Lanes>::shade(const Ray& ray, const Hit* found, int depth, const Spectrum& weight_in,
-                                          const Lanes& lanes, const MediumStack& media, SampleContext& context,
-                                          RayTreeNode* node, int holes, const PointShadows* traced) const
-    -> Spectrum {
+void BasicWhittedIntegrator<Lanes>::shade(const PendingRay& pending, const Lanes& lanes, const Hit* found,
+                                          SampleContext& context, Walk& walk, const PointShadows* traced) const {
+  const Ray& ray = pending.ray;
+  const MediumStack& media = pending.media;
+  RayTreeNode* node = pending.node;
   // Beer–Lambert: inside an absorbing dielectric the radiance arriving along this segment is
   // attenuated by e^(−σ s), s the geometric length travelled (infinite on a miss); at sampled
   // wavelengths σ(λ) comes from the RGB σ by the reflectance upsampling.
@@ -468,7 +549,13 @@ auto BasicWhittedIntegrator<Lanes>::shade(const Ray& ray, const Hit* found, int 
       });
     }
   }
-  const Spectrum weight = weight_in * attenuation;
+  const Spectrum weight = pending.weight * attenuation;
+  int record = -1;
+  if (walk.recording) {
+    record = int(walk.records.size());
+    walk.records.push_back(
+        {pending.parent, pending.factor, Lanes::uniform(0.0f), node, true, lanes.hero_only});
+  }
   if (node) {
     node->origin = ray.origin;
     node->direction = ray.direction;
@@ -478,32 +565,48 @@ auto BasicWhittedIntegrator<Lanes>::shade(const Ray& ray, const Hit* found, int 
     // The environment, where the scene has one, replaces the flat background colour.
     const Rgb missed = scene_.environment.present() ? scene_.environment.radiance(normalize(ray.direction))
                                                     : scene_.background;
-    const Spectrum background = lanes.illuminant(missed) * attenuation;
-    if (node) node->radiance = lanes.to_rgb(background);
-    return background;
+    const Spectrum background = lanes.illuminant(missed);
+    walk.sum += weight * background;
+    if (record >= 0) walk.records[record].value = background * attenuation;
+    return;
   }
   const Hit& hit = *found;
   const Material& stored = scene_.materials[hit.material];
-  if (holes < kMaxHolePasses && passes_through_hole(stored, hit, context.rng)) {
+  if (pending.holes < kMaxHolePasses && passes_through_hole(stored, hit, context.rng)) {
     // A hole: the ray goes on unbent, and the absorption of the segment so far still applies.
-    const Ray onward = spawn_ray(hit, ray.direction, ray.time, options_.ray_offset);
-    return attenuation * trace(onward, depth, weight, lanes, media, context, node, holes + 1);
+    PendingRay onward;
+    onward.ray = spawn_ray(hit, ray.direction, ray.time, options_.ray_offset);
+    onward.weight = weight;
+    onward.media = media;
+    onward.depth = pending.depth;
+    onward.holes = pending.holes + 1;
+    onward.hero_only = lanes.hero_only;
+    onward.node = node;
+    onward.parent = record;
+    onward.factor = attenuation;
+    if (record >= 0) walk.records[record].sets_radiance = false;
+    walk.pending.push_back(std::move(onward));
+    return;
   }
   if (stored.textured()) {
     // Only textured hits build a material of their own: an untextured one (the common case)
     // is shaded from the scene's record without constructing or copying anything.
     const Material textured = stored.at(hit.attributes);
-    return shade_surface(ray, hit, textured, depth, weight, attenuation, lanes, media, context, node, traced);
+    shade_surface(pending, lanes, hit, textured, weight, attenuation, record, context, walk, traced);
+    return;
   }
-  return shade_surface(ray, hit, stored, depth, weight, attenuation, lanes, media, context, node, traced);
+  shade_surface(pending, lanes, hit, stored, weight, attenuation, record, context, walk, traced);
 }
 
 template <typename Lanes>
-auto BasicWhittedIntegrator<Lanes>::shade_surface(const Ray& ray, const Hit& hit, const Material& m, int depth,
-                                                  const Spectrum& weight, const Spectrum& attenuation,
-                                                  const Lanes& lanes, const MediumStack& media,
-                                                  SampleContext& context, RayTreeNode* node,
-                                                  const PointShadows* traced) const -> Spectrum {
+void BasicWhittedIntegrator<Lanes>::shade_surface(const PendingRay& pending, const Lanes& lanes, const Hit& hit,
+                                                  const Material& m, const Spectrum& weight,
+                                                  const Spectrum& attenuation, int record, SampleContext& context,
+                                                  Walk& walk, const PointShadows* traced) const {
+  const Ray& ray = pending.ray;
+  const MediumStack& media = pending.media;
+  RayTreeNode* node = pending.node;
+  const int depth = pending.depth;
   const Vec3 d = normalize(ray.direction);
   const Vec3 to_viewer = -d;
   bool entering;
@@ -522,113 +625,143 @@ auto BasicWhittedIntegrator<Lanes>::shade_surface(const Ray& ray, const Hit& hit
   Rgb local = direct_lighting(hit, m, n, to_viewer, ray.time, context, node, traced);
   if (!scene_.area_lights.empty()) local += area_lighting(hit, m, n, to_viewer, ray.time, context, node);
   if (m.emission != Rgb(0.0f) && (entering || m.two_sided_emission)) local += m.emission;
-  Spectrum result = local == Rgb(0.0f) ? Lanes::uniform(0.0f) : lanes.illuminant(local);
+  if (local != Rgb(0.0f)) {
+    const Spectrum own = lanes.illuminant(local);
+    walk.sum += weight * own;
+    if (record >= 0) walk.records[record].value = own * attenuation;
+  }
+  if (depth >= options_.max_depth) return;
 
-  if (depth < options_.max_depth) {
-    const float cos_i = dot(to_viewer, n);
-    // NFF's T is the weight of a smooth dielectric: Fresnel splits it into reflection and
-    // refraction, and total internal reflection sends all of it to the mirror direction.
-    // At sampled wavelengths a dispersive interface has a Fresnel term per wavelength, and
-    // the refracted ray follows the hero's direction only (`splits`).
-    Spectrum fresnel = Lanes::uniform(0.0f);
-    float hero_fresnel = 0.0f;
-    Vec3 transmitted;
-    bool can_refract = false;
-    bool splits = false;
-    if (m.is_dielectric()) {
-      // The medium on the other side is the one the ray is in (entering) or returns to
-      // (leaving): air unless this glass is nested inside another. A thin wall has the
-      // same medium on both sides and lets the ray through undeviated.
-      const MediumStack beyond = media.left(hit.material);
-      const Material* here = media.empty() ? nullptr : &scene_.materials[media.innermost()];
-      const Material* outside = entering ? here : (beyond.empty() ? nullptr : &scene_.materials[beyond.innermost()]);
-      const Material* other = m.thin_walled ? here : outside;
-      const bool lane_dependent = Lanes::kSpectral && (m.is_dispersive() || (outside && outside->is_dispersive()));
-      splits = lane_dependent && !lanes.hero_only && !m.thin_walled;
-      float f[Lanes::kIorLanes];
-      for (int i = 0; i < Lanes::kIorLanes; ++i) {
-        if (i > 0 && !lane_dependent) {
-          f[i] = f[0];
-          continue;
-        }
-        const float n_out = other ? lanes.ior(*other, i) : 1.0f, n_in = lanes.ior(m, i);
-        const float eta_i = entering || m.thin_walled ? n_out : n_in;
-        const float eta_t = entering || m.thin_walled ? n_in : n_out;
-        f[i] = fresnel_dielectric(cos_i, eta_i, eta_t);
-        if (i == 0) {
-          if (m.thin_walled) {
-            can_refract = f[0] < 1.0f;
-            transmitted = d;
-          } else {
-            can_refract = f[0] < 1.0f && refract(d, n, eta_i / eta_t, transmitted);
-          }
-          if (!can_refract) f[0] = 1.0f;
-          hero_fresnel = f[0];
-        }
-      }
-      fresnel = Lanes::from_lanes(f);
+  // The rays this hit spawns, in the order the recursive formulation traces them: the glossy
+  // lobe's samples, the mirror ray, then the refracted ray or its lobe's samples. They are
+  // pushed in that order and the range reversed, so that they come off the stack in it.
+  const size_t first_spawned = walk.pending.size();
+  auto spawn = [&](const Spectrum& branch, const Spectrum& factor, const MediumStack& beyond, bool hero_only,
+                   RayKind kind) -> PendingRay& {
+    PendingRay& r = walk.pending.emplace_back();
+    r.ray.time = ray.time;
+    r.weight = branch;
+    r.media = beyond;
+    r.depth = depth + 1;
+    r.hero_only = hero_only;
+    r.node = node;
+    r.new_child = true;
+    r.kind = kind;
+    r.parent = record;
+    r.factor = factor * attenuation;
+    return r;
+  };
+  auto spawn_lobe = [&](int count, const Spectrum& branch, const Spectrum& factor, const MediumStack& beyond,
+                        bool hero_only, RayKind kind, const Vec3& axis, float exponent, const Vec3& side) {
+    for (int i = 0; i < count; ++i) {
+      PendingRay& r = spawn(branch, factor, beyond, hero_only, kind);
+      r.lobe_index = i;
+      r.lobe_count = count;
+      r.axis = axis;
+      r.side = side;
+      r.exponent = exponent;
+      r.site_point = hit.point;
+      r.site_normal = hit.geometric_normal;
+      r.site_offset = hit.offset_scale;
     }
-    const Vec3 mirror = reflect(d, n);
-    if (m.glossy_exponent > 0 && m.ks > 0) {
-      // Glossy: the Ks part of the mirror spread over a cos^n lobe around the mirror
-      // direction; its estimate is Ks times the mean radiance of rays drawn from the lobe
-      // (directions below the surface carry nothing). The dielectric part stays a mirror.
-      const Spectrum gloss_weight = lanes.reflectance(m.specular_color) * m.ks;
-      const int count = depth == 0 ? std::max(1, m.glossy_samples) : 1;
-      const Spectrum branch = weight * gloss_weight / float(count);
-      if (Lanes::max_value(weight * gloss_weight) > options_.min_contribution) {
-        const Vec3 outward = entering ? hit.geometric_normal : -hit.geometric_normal;
-        result += gloss_weight * trace_lobe(hit, ray.time, mirror, m.glossy_exponent, outward, count, branch, lanes,
-                                            media, RayKind::Reflection, depth, context, node);
+  };
+
+  const float cos_i = dot(to_viewer, n);
+  // NFF's T is the weight of a smooth dielectric: Fresnel splits it into reflection and
+  // refraction, and total internal reflection sends all of it to the mirror direction.
+  // At sampled wavelengths a dispersive interface has a Fresnel term per wavelength, and
+  // the refracted ray follows the hero's direction only (`splits`).
+  Spectrum fresnel = Lanes::uniform(0.0f);
+  float hero_fresnel = 0.0f;
+  Vec3 transmitted;
+  bool can_refract = false;
+  bool splits = false;
+  if (m.is_dielectric()) {
+    // The medium on the other side is the one the ray is in (entering) or returns to
+    // (leaving): air unless this glass is nested inside another. A thin wall has the
+    // same medium on both sides and lets the ray through undeviated.
+    const MediumStack beyond = media.left(hit.material);
+    const Material* here = media.empty() ? nullptr : &scene_.materials[media.innermost()];
+    const Material* outside = entering ? here : (beyond.empty() ? nullptr : &scene_.materials[beyond.innermost()]);
+    const Material* other = m.thin_walled ? here : outside;
+    const bool lane_dependent = Lanes::kSpectral && (m.is_dispersive() || (outside && outside->is_dispersive()));
+    splits = lane_dependent && !lanes.hero_only && !m.thin_walled;
+    float f[Lanes::kIorLanes];
+    for (int i = 0; i < Lanes::kIorLanes; ++i) {
+      if (i > 0 && !lane_dependent) {
+        f[i] = f[0];
+        continue;
       }
-    }
-    Spectrum reflect_weight = fresnel * m.transmittance;
-    if (m.glossy_exponent <= 0) reflect_weight = lanes.reflectance(m.specular_color) * m.ks + reflect_weight;
-    const Spectrum branch_r = weight * reflect_weight;
-    if (Lanes::max_value(branch_r) > options_.min_contribution) {
-      const Ray reflected = spawn_ray(hit, mirror, ray.time, options_.ray_offset);
-      ++context.counters.secondary;
-      RayTreeNode* child = node ? node->add_child(RayKind::Reflection) : nullptr;
-      result += reflect_weight * trace(reflected, depth + 1, branch_r, lanes, media, context, child);
-    }
-    if (can_refract) {
-      Spectrum transmit_weight;
-      if (splits) {
-        float t[Lanes::kIorLanes] = {};
-        t[0] = float(Lanes::kIorLanes) * m.transmittance * (1.0f - hero_fresnel);
-        transmit_weight = Lanes::from_lanes(t);
-      } else {
-        transmit_weight = Lanes::map(fresnel, [&m](float f) { return m.transmittance * (1.0f - f); });
-      }
-      transmit_weight = lanes.reflectance(m.transmission_color) * transmit_weight;
-      const Spectrum branch_t = weight * transmit_weight;
-      if (Lanes::max_value(branch_t) > options_.min_contribution) {
-        Lanes beyond_lanes = lanes;
-        beyond_lanes.hero_only = lanes.hero_only || splits;
-        const MediumStack inside =
-            m.thin_walled ? media : (entering ? media.entered(hit.material) : media.left(hit.material));
-        const Vec3 ideal = normalize(transmitted);
-        if (m.transmission_glossy_exponent > 0) {
-          // Rough transmission: the refracted ray spread over a cos^n lobe around the ideal
-          // refracted direction, as glossy reflection spreads the mirror ray; directions that
-          // would not cross the surface carry nothing.
-          const int count = depth == 0 ? std::max(1, m.glossy_samples) : 1;
-          const Vec3 beyond_side = entering ? -hit.geometric_normal : hit.geometric_normal;
-          result += transmit_weight * trace_lobe(hit, ray.time, ideal, m.transmission_glossy_exponent, beyond_side,
-                                                 count, branch_t / float(count), beyond_lanes, inside,
-                                                 RayKind::Refraction, depth, context, node);
+      const float n_out = other ? lanes.ior(*other, i) : 1.0f, n_in = lanes.ior(m, i);
+      const float eta_i = entering || m.thin_walled ? n_out : n_in;
+      const float eta_t = entering || m.thin_walled ? n_in : n_out;
+      f[i] = fresnel_dielectric(cos_i, eta_i, eta_t);
+      if (i == 0) {
+        if (m.thin_walled) {
+          can_refract = f[0] < 1.0f;
+          transmitted = d;
         } else {
-          const Ray refracted = spawn_ray(hit, ideal, ray.time, options_.ray_offset);
-          ++context.counters.secondary;
-          RayTreeNode* child = node ? node->add_child(RayKind::Refraction) : nullptr;
-          result += transmit_weight * trace(refracted, depth + 1, branch_t, beyond_lanes, inside, context, child);
+          can_refract = f[0] < 1.0f && refract(d, n, eta_i / eta_t, transmitted);
         }
+        if (!can_refract) f[0] = 1.0f;
+        hero_fresnel = f[0];
+      }
+    }
+    fresnel = Lanes::from_lanes(f);
+  }
+  const Vec3 mirror = reflect(d, n);
+  if (m.glossy_exponent > 0 && m.ks > 0) {
+    // Glossy: the Ks part of the mirror spread over a cos^n lobe around the mirror
+    // direction; its estimate is Ks times the mean radiance of rays drawn from the lobe
+    // (directions below the surface carry nothing). The dielectric part stays a mirror.
+    const Spectrum gloss_weight = lanes.reflectance(m.specular_color) * m.ks;
+    const int count = depth == 0 ? std::max(1, m.glossy_samples) : 1;
+    if (Lanes::max_value(weight * gloss_weight) > options_.min_contribution) {
+      const Vec3 outward = entering ? hit.geometric_normal : -hit.geometric_normal;
+      spawn_lobe(count, weight * gloss_weight / float(count), gloss_weight / float(count), media, lanes.hero_only,
+                 RayKind::Reflection, mirror, m.glossy_exponent, outward);
+    }
+  }
+  Spectrum reflect_weight = fresnel * m.transmittance;
+  if (m.glossy_exponent <= 0) reflect_weight = lanes.reflectance(m.specular_color) * m.ks + reflect_weight;
+  const Spectrum branch_r = weight * reflect_weight;
+  if (Lanes::max_value(branch_r) > options_.min_contribution) {
+    PendingRay& r = spawn(branch_r, reflect_weight, media, lanes.hero_only, RayKind::Reflection);
+    r.ray = spawn_ray(hit, mirror, ray.time, options_.ray_offset);
+    ++context.counters.secondary;
+  }
+  if (can_refract) {
+    Spectrum transmit_weight;
+    if (splits) {
+      float t[Lanes::kIorLanes] = {};
+      t[0] = float(Lanes::kIorLanes) * m.transmittance * (1.0f - hero_fresnel);
+      transmit_weight = Lanes::from_lanes(t);
+    } else {
+      transmit_weight = Lanes::map(fresnel, [&m](float f) { return m.transmittance * (1.0f - f); });
+    }
+    transmit_weight = lanes.reflectance(m.transmission_color) * transmit_weight;
+    const Spectrum branch_t = weight * transmit_weight;
+    if (Lanes::max_value(branch_t) > options_.min_contribution) {
+      const bool hero_only = lanes.hero_only || splits;
+      const MediumStack inside =
+          m.thin_walled ? media : (entering ? media.entered(hit.material) : media.left(hit.material));
+      const Vec3 ideal = normalize(transmitted);
+      if (m.transmission_glossy_exponent > 0) {
+        // Rough transmission: the refracted ray spread over a cos^n lobe around the ideal
+        // refracted direction, as glossy reflection spreads the mirror ray; directions that
+        // would not cross the surface carry nothing.
+        const int count = depth == 0 ? std::max(1, m.glossy_samples) : 1;
+        const Vec3 beyond_side = entering ? -hit.geometric_normal : hit.geometric_normal;
+        spawn_lobe(count, branch_t / float(count), transmit_weight / float(count), inside, hero_only,
+                   RayKind::Refraction, ideal, m.transmission_glossy_exponent, beyond_side);
+      } else {
+        PendingRay& r = spawn(branch_t, transmit_weight, inside, hero_only, RayKind::Refraction);
+        r.ray = spawn_ray(hit, ideal, ray.time, options_.ray_offset);
+        ++context.counters.secondary;
       }
     }
   }
-  result = result * attenuation;
-  if (node) node->radiance = lanes.to_rgb(result);
-  return result;
+  std::reverse(walk.pending.begin() + first_spawned, walk.pending.end());
 }
 
 template class BasicWhittedIntegrator<RgbLanes>;

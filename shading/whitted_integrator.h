@@ -116,26 +116,28 @@ class BasicWhittedIntegrator final : public Integrator, public WhittedDirectLigh
                                     SampleContext& context) const;
 
  private:
-  // intersect_closest, then shade (the background on a miss).
-  // `media`: the dielectrics the ray travels inside (Beer–Lambert absorption, nested indices).
-  // `holes`: how many open surfaces this ray has already passed (bounded by kMaxHolePasses).
-  Spectrum trace(const Ray& ray, int depth, const Spectrum& weight, const Lanes& lanes, const MediumStack& media,
-                 SampleContext& context, RayTreeNode* node, int holes = 0) const;
-  Spectrum shade(const Ray& ray, const Hit* hit, int depth, const Spectrum& weight, const Lanes& lanes,
-                 const MediumStack& media, SampleContext& context, RayTreeNode* node, int holes = 0,
-                 const PointShadows* traced = nullptr) const;
+  // The rays of one camera sample still to be traced, and what they have added to the pixel.
+  // The recursion of Whitted's model is linear: a sample's radiance is the sum, over every
+  // ray of its tree, of the ray's weight in the pixel times the light its hit reflects
+  // directly (or the background it sees). So the tree is walked with an explicit stack,
+  // depth first in the order the recursive formulation takes (the random streams are drawn
+  // in the same order), and no depth needs C++ stack.
+  struct Walk;
+  struct PendingRay;
+  // The radiance of the camera ray, whose first hit is `first_hit` where `hit_known` (nullptr:
+  // a miss), else found by intersecting it; `tree`, when given, records every ray.
+  Spectrum estimate(const Ray& camera_ray, bool hit_known, const Hit* first_hit, const Lanes& lanes,
+                    SampleContext& context, RayTreeNode* tree, const PointShadows* traced) const;
+  // One ray of the walk at its hit (nullptr: a miss): adds its own light to the walk's sum and
+  // pushes the rays it spawns.
+  void shade(const PendingRay& ray, const Lanes& lanes, const Hit* hit, SampleContext& context, Walk& walk,
+             const PointShadows* traced) const;
   // The rest of shade() once the hit's material `m` is known (textures applied): local
   // lighting, then the reflected and refracted branches. `weight` already includes the
-  // segment's `attenuation`, which the result is multiplied by.
-  Spectrum shade_surface(const Ray& ray, const Hit& hit, const Material& m, int depth, const Spectrum& weight,
-                         const Spectrum& attenuation, const Lanes& lanes, const MediumStack& media,
-                         SampleContext& context, RayTreeNode* node, const PointShadows* traced) const;
-  // The mean radiance of `count` rays drawn stratified from the cos^n lobe (n = `exponent`)
-  // about `axis`: glossy reflection and rough transmission. Directions on the wrong side of
-  // the surface (dot with `side` <= 0) carry nothing but count in the mean.
-  Spectrum trace_lobe(const Hit& hit, float time, const Vec3& axis, float exponent, const Vec3& side, int count,
-                      const Spectrum& branch, const Lanes& lanes, const MediumStack& media, RayKind kind, int depth,
-                      SampleContext& context, RayTreeNode* node) const;
+  // segment's `attenuation`.
+  void shade_surface(const PendingRay& ray, const Lanes& lanes, const Hit& hit, const Material& m,
+                     const Spectrum& weight, const Spectrum& attenuation, int record, SampleContext& context,
+                     Walk& walk, const PointShadows* traced) const;
 };
 
 using WhittedIntegrator = BasicWhittedIntegrator<RgbLanes>;

@@ -1,6 +1,9 @@
 // The facts of the stability study (durer-stability, apps/stability_*.h) in a fast form:
 // where a classic method fails, and that durer's choice holds there.
 #include <gtest/gtest.h>
+#include <pthread.h>
+
+#include <cmath>
 
 #include "apps/stability_degenerate.h"
 #include "apps/stability_optics.h"
@@ -294,15 +297,64 @@ TEST(DeepRecursion, parallel_mirrors_of_ks_0_9_stop_at_the_contribution_threshol
   EXPECT_LT(run.seconds, 5.0);
 }
 
-// On the test's own thread (8 MB of stack, about 7,000 bounces' worth in a release build and
-// far fewer in a sanitizer build): render_image traces on a thread with a worker's stack
-// (run_on_tracing_stack), so the calling thread's stack does not limit the depth. Before
-// that, this crashed at about depth 7,000.
+// Every worker's own stack (TBB's default): the Whitted integrator walks the ray tree with a
+// stack of its own, so depth takes no C++ stack.
 TEST(DeepRecursion, parallel_mirrors_of_ks_1_reach_depth_10000_without_overflowing_a_stack) {
   TracingThreads threads(2);
   const MirrorRun run = run_parallel_mirrors(1.0f, 10000, 4);
   EXPECT_EQ(run.mean_depth, 10000.0);
   EXPECT_EQ(run.nonfinite, 0u);
+}
+
+// The depth limit on a thread with 64 KB of stack, a tenth of what one bounce per frame pair
+// of a recursive tracer takes at this depth: the integrator's walk and the ray tree (built,
+// then freed) take no C++ stack in proportion to the depth.
+TEST(DeepRecursion, a_path_at_the_depth_limit_needs_no_stack_in_proportion_to_its_depth) {
+  constexpr int kDepth = 10000;
+  const Scene scene = parallel_mirrors_scene(1.0f, kDepth, 1);
+  const auto intersector = make_embree_intersector(scene);
+  WhittedOptions options;
+  options.max_depth = kDepth;
+  options.min_contribution = 0;
+  const WhittedIntegrator integrator(scene, *intersector, options);
+  struct Outcome {
+    uint64_t secondary = 0, secondary_in_tree = 0;
+    int tree_height = 0;
+    bool finite = false;
+  } outcome;
+  auto run = [&] {
+    Ray ray;
+    ray.origin = {0, 0, 0};
+    ray.direction = {1, 1e-4f, 1e-4f};
+    SampleContext context;
+    const Rgb value = integrator.radiance(ray, context);
+    outcome.secondary = context.counters.secondary;
+    outcome.finite = std::isfinite(value.x) && std::isfinite(value.y) && std::isfinite(value.z);
+    SampleContext traced;
+    RayTreeNode tree;
+    integrator.radiance_with_tree(ray, traced, tree);
+    outcome.secondary_in_tree = traced.counters.secondary;
+    outcome.tree_height = tree.height();
+  };
+  pthread_attr_t attr;
+  pthread_attr_init(&attr);
+  ASSERT_EQ(pthread_attr_setstacksize(&attr, 64 * 1024), 0);
+  pthread_t thread;
+  ASSERT_EQ(pthread_create(
+                &thread, &attr,
+                [](void* f) -> void* {
+                  (*static_cast<decltype(run)*>(f))();
+                  return nullptr;
+                },
+                &run),
+            0);
+  pthread_join(thread, nullptr);
+  pthread_attr_destroy(&attr);
+  EXPECT_EQ(outcome.secondary, uint64_t(kDepth));
+  EXPECT_EQ(outcome.secondary_in_tree, uint64_t(kDepth));
+  // The camera ray, 10,000 reflections, and the last hit's shadow ray.
+  EXPECT_EQ(outcome.tree_height, kDepth + 2);
+  EXPECT_TRUE(outcome.finite);
 }
 
 // ---------------------------------------------------------------- degenerate input
