@@ -265,20 +265,28 @@ Vec3 vec3_of(const json& j, const char* key) {
   return {v[0].get<float>(), v[1].get<float>(), v[2].get<float>()};
 }
 
+// A job's camera position, given in the scene file's coordinates, in the scene's frame
+// (Scene::file_origin).
+Vec3 point_of(const json& j, const char* key, const Scene& scene) {
+  vec3_of(j, key);  // the same checks
+  const json& v = j[key];
+  return scene.from_file(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
+}
+
 // Rodrigues' rotation of v about the unit axis k by `radians`.
 Vec3 rotate(const Vec3& v, const Vec3& k, float radians) {
   const float c = std::cos(radians), s = std::sin(radians);
   return v * c + cross(k, v) * s + k * (dot(k, v) * (1 - c));
 }
 
-CameraDesc task_camera(const Task& task, CameraDesc camera) {
+CameraDesc task_camera(const Task& task, CameraDesc camera, const Scene& scene) {
   const json& job = task.job;
   if (job.contains("camera")) {
     const json& c = job["camera"];
     if (!c.is_object()) throw std::invalid_argument("\"camera\" must be an object");
     for (const auto& [key, value] : c.items()) {
-      if (key == "from") camera.from = vec3_of(c, "from");
-      else if (key == "at") camera.at = vec3_of(c, "at");
+      if (key == "from") camera.from = point_of(c, "from", scene);
+      else if (key == "at") camera.at = point_of(c, "at", scene);
       else if (key == "up") camera.up = vec3_of(c, "up");
       else if (key == "fov") {
         if (!value.is_number() || !(value.get<double>() > 0 && value.get<double>() < 180))
@@ -409,7 +417,7 @@ uint64_t render_task(const Task& task, Scene& scene, const RenderSettings& scene
   apply_job_settings(task.job, settings);
   if (hooks.apply_overrides) hooks.apply_overrides(settings);
   scene.settings = settings;
-  scene.camera = task_camera(task, scene_camera);
+  scene.camera = task_camera(task, scene_camera, scene);
   for (const std::string& out : task.outputs) {
     const fs::path folder = fs::path(out).has_parent_path() ? fs::path(out).parent_path() : fs::path(".");
     if (!fs::is_directory(folder)) throw std::runtime_error(out + ": folder " + folder.string() + " does not exist");

@@ -6,13 +6,18 @@
 namespace durer {
 namespace {
 nlohmann::json vec(const Vec3& v) { return {v.x, v.y, v.z}; }
+// Positions are printed in the scene file's coordinates, which the user wrote.
+nlohmann::json position(const Vec3& p, const Scene& scene) {
+  const auto q = scene.to_file(p);
+  return {q[0], q[1], q[2]};
+}
 
 // One node's own fields, without its children.
 nlohmann::json node_fields(const RayTreeNode& node, const Scene& scene) {
   nlohmann::json j;
   j["type"] = ray_kind_name(node.kind);
   j["depth"] = node.depth;
-  j["origin"] = vec(node.origin);
+  j["origin"] = position(node.origin, scene);
   j["direction"] = vec(node.direction);
   j["weight"] = vec(node.weight);
   if (node.kind == RayKind::Shadow) {
@@ -24,7 +29,7 @@ nlohmann::json node_fields(const RayTreeNode& node, const Scene& scene) {
     if (node.hit) {
       const auto& kind = scene.geometry_table()[node.primitive.geometry].kind;
       j["hit"] = {{"t", node.t},
-                  {"point", vec(node.point)},
+                  {"point", position(node.point, scene)},
                   {"normal", vec(node.normal)},
                   {"shape", kind == GeometryKind::Triangles || kind == GeometryKind::Instance ? "triangle"
                                                             : (kind == GeometryKind::Spheres ? "sphere" : "cone")},

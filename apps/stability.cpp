@@ -18,6 +18,7 @@
 #include "apps/stability_recursion.h"
 #include "apps/stability_report.h"
 #include "apps/stability_scenes.h"
+#include "apps/stability_placement.h"
 #include "apps/stability_self_intersection.h"
 #include "apps/stability_sphere_precision.h"
 #include "apps/stability_watertightness.h"
@@ -310,6 +311,45 @@ void run_recursion(const StudyOptions& opt) {
   csv.write_csv((fs::path(opt.out) / "recursion.csv").string());
 }
 
+// ---------------------------------------------------------------- placement
+
+void run_placement(const StudyOptions& opt) {
+  const int size = opt.quick ? 96 : 128;
+  section("Placement",
+          fmt::format("Pixels of a {0}x{0} Whitted render (of {1}) that differ by more than 0.02 in any channel from "
+                      "the same scene at the origin, when the NFF file moves it: every position p written as "
+                      "s p + (d, -d, d) and every length as s times it, in 17 digits. \"file coordinates\": "
+                      "positions rounded to float as the file gives them; \"camera-relative\": durer's reading, "
+                      "in double less the viewpoint, then rounded.",
+                      size, size * size));
+  struct Named {
+    const char* name;
+    std::string nff;
+  };
+  const std::vector<Named> scenes = {{"sphereflake (balls 3)", spd_nff("balls", 3)},
+                                     {"tetra 4", spd_nff("tetra", 4)},
+                                     {"mount 4", spd_nff("mount", 4)}};
+  Table csv({"scene", "scale", "offset", "reading", "pixels_differing", "pixels"});
+  Table table({"scene", "scale s", "offset d", "file coordinates", "camera-relative"});
+  for (const Named& scene : scenes) {
+    const Film reference[2] = {render_nff(scene.nff, size, false), render_nff(scene.nff, size, true)};
+    for (const PlacementCase& c : placement_cases(opt.quick)) {
+      const std::string moved = moved_nff(scene.nff, c.scale, c.offset);
+      std::vector<std::string> row = {scene.name, format_number(c.scale), format_number(c.offset)};
+      for (int relative = 0; relative < 2; ++relative) {
+        const int differing = pixels_differing(reference[relative], render_nff(moved, size, relative == 1));
+        csv.add({scene.name, format_number(c.scale), format_number(c.offset),
+                 relative ? "camera-relative" : "file coordinates", std::to_string(differing),
+                 std::to_string(size * size)});
+        row.push_back(fmt::format("{} ({:.1f}%)", differing, 100.0 * differing / (size * size)));
+      }
+      table.add(row);
+    }
+  }
+  table.print_markdown(std::cout);
+  csv.write_csv((fs::path(opt.out) / "placement.csv").string());
+}
+
 // ---------------------------------------------------------------- degenerate input
 
 void run_degenerate(const StudyOptions& opt) {
@@ -368,8 +408,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-plots", opt.no_plots, "Write the CSV tables only");
   app.add_flag("--no-images", opt.no_images, "Do not write the self-intersection renders");
   app.add_option("--only", only, "Run only these sections: self-intersection, sphere, watertight, optics, recursion, "
-                                 "degenerate")
-      ->check(CLI::IsMember({"self-intersection", "sphere", "watertight", "optics", "recursion", "degenerate"}));
+                                 "placement, degenerate")
+      ->check(CLI::IsMember(
+          {"self-intersection", "sphere", "watertight", "optics", "recursion", "placement", "degenerate"}));
   CLI11_PARSE(app, argc, argv);
   try {
     fs::create_directories(opt.out);
@@ -382,7 +423,8 @@ int main(int argc, char** argv) {
     const std::pair<const char*, void (*)(const StudyOptions&)> sections[] = {
         {"self-intersection", run_self_intersection}, {"sphere", run_sphere_precision},
         {"watertight", run_watertightness},           {"optics", run_optics},
-        {"recursion", run_recursion},                 {"degenerate", run_degenerate}};
+        {"recursion", run_recursion},                 {"placement", run_placement},
+        {"degenerate", run_degenerate}};
     const auto start = std::chrono::steady_clock::now();
     for (const auto& [name, run] : sections) {
       if (!wanted(name)) continue;

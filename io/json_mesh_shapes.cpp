@@ -1,5 +1,7 @@
 #include "io/json_mesh_shapes.h"
 
+#include <array>
+
 #include <spdlog/spdlog.h>
 
 #include "io/gltf_reader.h"
@@ -78,6 +80,14 @@ TriangleMesh finish_mesh(PolygonMesh&& mesh, const SubdivisionRequest& request, 
   return out;
 }
 
+namespace {
+// A mesh file's float positions moved into the scene's frame (Scene::file_origin): the
+// difference is taken in double and rounded once.
+void to_scene_frame(std::vector<Vec3>& positions, const Scene& scene) {
+  for (Vec3& p : positions) p = scene.from_file(p);
+}
+}  // namespace
+
 void add_mesh_file(Scene& scene, const std::string& path, std::optional<uint32_t> material,
                    const SubdivisionRequest& request, const std::function<uint32_t()>& default_material,
                    const std::string& source) {
@@ -85,6 +95,20 @@ void add_mesh_file(Scene& scene, const std::string& path, std::optional<uint32_t
     Scene file = read_gltf_file(path);
     const uint32_t material_base = uint32_t(scene.materials.size());
     const uint32_t mesh_base = uint32_t(scene.meshes.size());
+    if (scene.file_origin != std::array<double, 3>{0, 0, 0}) {
+      // Meshes that instances place are in object space: their instances move instead.
+      std::vector<bool> instanced(file.meshes.size(), false);
+      for (MeshInstance& instance : file.instances) {
+        instanced[instance.mesh] = true;
+        for (int r = 0; r < 3; ++r)
+          instance.object_to_world.m[r][3] = float(double(instance.object_to_world.m[r][3]) - scene.file_origin[r]);
+      }
+      for (size_t i = 0; i < file.meshes.size(); ++i) {
+        if (instanced[i]) continue;
+        to_scene_frame(file.meshes[i].positions, scene);
+        to_scene_frame(file.meshes[i].positions_end, scene);
+      }
+    }
     if (!material)
       for (Material& m : file.materials) scene.materials.push_back(std::move(m));
     for (uint32_t i = 0; i < file.meshes.size(); ++i) {
@@ -115,6 +139,7 @@ void add_mesh_file(Scene& scene, const std::string& path, std::optional<uint32_t
     return;
   }
   MeshFile file = read_mesh_file(path, request.present);
+  to_scene_frame(file.mesh.positions, scene);
   uint32_t mesh_material;
   if (material) {
     mesh_material = *material;

@@ -1,6 +1,7 @@
 #include "io/json_scene_reader.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -64,13 +65,7 @@ class Reader {
     if (!obj.contains(key)) fail(key, "missing");
     return real_value(obj.at(key), key);
   }
-  float real_value(const json& v, const std::string& key) const {
-    if (!v.is_number()) fail(key, "expected a number, found " + v.dump());
-    const double d = v.get<double>();
-    if (!std::isfinite(d)) fail(key, "not a finite number");
-    if (std::fabs(d) > kMaxSceneNumber) fail(key, v.dump() + " is out of range (beyond 1e17)");
-    return float(d);
-  }
+  float real_value(const json& v, const std::string& key) const { return float(double_value(v, key)); }
   int integer(const json& obj, const std::string& key, int fallback) const {
     if (!obj.contains(key)) return fallback;
     const json& v = obj.at(key);
@@ -94,6 +89,29 @@ class Reader {
     if (v.is_number()) return Vec3(real_value(v, key));  // a grey: one number for all three
     if (!v.is_array() || v.size() != 3) fail(key, "expected [x, y, z], found " + v.dump());
     return {real_value(v[0], key), real_value(v[1], key), real_value(v[2], key)};
+  }
+  // A position: its numbers in double, rounded to float in the scene's frame (Scene::file_origin).
+  std::array<double, 3> file_point(const json& v, const std::string& key) const {
+    if (!v.is_array() || v.size() != 3) fail(key, "expected [x, y, z], found " + v.dump());
+    std::array<double, 3> p{};
+    for (size_t i = 0; i < 3; ++i) p[i] = double_value(v[i], key);
+    return p;
+  }
+  Vec3 point(const json& obj, const std::string& key, const Vec3& fallback, const Scene& scene) const {
+    if (!obj.contains(key)) return fallback;
+    const auto p = file_point(obj.at(key), key);
+    return scene.from_file(p[0], p[1], p[2]);
+  }
+  Vec3 point_required(const json& obj, const std::string& key, const Scene& scene) const {
+    if (!obj.contains(key)) fail(key, "missing");
+    return point(obj, key, Vec3(0.0f), scene);
+  }
+  double double_value(const json& v, const std::string& key) const {
+    if (!v.is_number()) fail(key, "expected a number, found " + v.dump());
+    const double d = v.get<double>();
+    if (!std::isfinite(d)) fail(key, "not a finite number");
+    if (std::fabs(d) > kMaxSceneNumber) fail(key, v.dump() + " is out of range (beyond 1e17)");
+    return d;
   }
   std::string string(const json& obj, const std::string& key, const std::string& fallback) const {
     if (!obj.contains(key)) return fallback;
@@ -423,6 +441,12 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
   // The scene-level "subdivision": for included glTF meshes and mesh shapes without their own.
   const SubdivisionRequest scene_subdivision = read_subdivision_request(root, source, "scene");
 
+  // Camera-relative positions: an included NFF scene is in the frame of its own viewpoint
+  // already, and the JSON's positions join it there; otherwise the frame is the JSON camera's
+  // position. A glTF include keeps its file's coordinates.
+  if (!root.contains("include_nff") && !root.contains("include_gltf") && root.contains("camera") &&
+      root.at("camera").is_object() && root.at("camera").contains("from"))
+    scene.file_origin = top.child("camera").file_point(root.at("camera").at("from"), "from");
   std::map<std::string, uint32_t> material_ids;
   if (root.contains("materials")) {
     const json& mats = root.at("materials");
@@ -453,8 +477,11 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
   if (root.contains("camera")) {
     const json& c = root.at("camera");
     const Reader r = top.child("camera");
-    scene.camera.from = r.vec3(c, "from", scene.camera.from);
-    scene.camera.at = r.vec3(c, "at", scene.camera.at);
+    // The defaults are positions of the file; an included NFF's view is in the scene's frame.
+    const bool included_view = root.contains("include_nff");
+    scene.camera.from =
+        r.point(c, "from", included_view ? scene.camera.from : scene.from_file(scene.camera.from), scene);
+    scene.camera.at = r.point(c, "at", included_view ? scene.camera.at : scene.from_file(scene.camera.at), scene);
     scene.camera.up = r.vec3(c, "up", scene.camera.up);
     scene.camera.fov_degrees = r.real(c, "fov", scene.camera.fov_degrees);
     scene.camera.hither = r.real(c, "hither", scene.camera.hither);
@@ -540,14 +567,14 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
         if (a.samples < 1 || a.samples > 1024) r.fail("samples", "must be in [1, 1024]");
         if (type == "quad") {
           a.shape = AreaLight::Shape::Quad;
-          a.center = r.vec3_required(l, "corner");
+          a.center = r.point_required(l, "corner", scene);
           a.edge_u = r.vec3_required(l, "edge_u");
           a.edge_v = r.vec3_required(l, "edge_v");
           if (!(length(cross(a.edge_u, a.edge_v)) > 0)) r.fail("edge_v", "the quad has no area");
           a.normal = normalize(cross(a.edge_u, a.edge_v));
         } else {
           a.shape = type == "disk" ? AreaLight::Shape::Disk : AreaLight::Shape::Sphere;
-          a.center = r.vec3_required(l, "center");
+          a.center = r.point_required(l, "center", scene);
           a.radius = r.real_required(l, "radius");
           if (!(a.radius > 0)) r.fail("radius", "must be positive");
           if (type == "disk") {
@@ -569,7 +596,7 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
         if (!(length(p.direction) > 0)) r.fail("direction", "must not be zero");
         p.direction = normalize(p.direction);
       } else {
-        p.position = r.vec3_required(l, "position");
+        p.position = r.point_required(l, "position", scene);
         p.falloff = r.boolean(l, "falloff", type == "spot");
       }
       if (type == "spot") {
@@ -595,7 +622,7 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
       const std::string type = r.string(s, "type", "");
       if (type == "sphere") {
         Sphere sp;
-        sp.center = r.vec3_required(s, "center");
+        sp.center = r.point_required(s, "center", scene);
         sp.radius = r.real_required(s, "radius");
         if (!(sp.radius > 0)) r.fail("radius", "must be positive");
         sp.material = material_of(r, s);
@@ -603,8 +630,8 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
         scene.spheres.push_back(sp);
       } else if (type == "cone" || type == "cylinder") {
         Cone c;
-        c.base = r.vec3_required(s, "base");
-        c.apex = r.vec3_required(s, "apex");
+        c.base = r.point_required(s, "base", scene);
+        c.apex = r.point_required(s, "apex", scene);
         c.base_radius = r.real_required(s, type == "cone" ? "base_radius" : "radius");
         c.apex_radius = type == "cone" ? r.real_required(s, "apex_radius") : c.base_radius;
         if (c.base_radius < 0 || c.apex_radius < 0) r.fail("", "radii must not be negative");
@@ -628,8 +655,9 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
         const json& pos = s.at("positions");
         if (!pos.is_array() || pos.size() % 3 != 0) r.fail("positions", "expected a flat array of x y z triples");
         for (size_t k = 0; k < pos.size(); k += 3)
-          mesh.positions.push_back({r.real_value(pos[k], "positions"), r.real_value(pos[k + 1], "positions"),
-                                    r.real_value(pos[k + 2], "positions")});
+          mesh.positions.push_back(scene.from_file(r.double_value(pos[k], "positions"),
+                                                   r.double_value(pos[k + 1], "positions"),
+                                                   r.double_value(pos[k + 2], "positions")));
         // Motion blur: the whole mesh displaced by "velocity" over the shutter.
         const Vec3 velocity = r.vec3(s, "velocity", Vec3(0.0f));
         if (velocity != Vec3(0.0f))

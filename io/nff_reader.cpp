@@ -1,5 +1,6 @@
 #include "io/nff_reader.h"
 
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -79,6 +80,16 @@ class NffTokens {
     return {x, y, z};
   }
 
+  // A position: read in double and rounded to float in the scene's frame (Scene::file_origin).
+  Vec3 point(const char* what, const Scene& scene) {
+    double v[3];
+    for (double& c : v) {
+      c = number(what);
+      if (std::fabs(c) > kMaxSceneNumber) fail(std::string("number out of range (beyond 1e17) for ") + what);
+    }
+    return scene.from_file(v[0], v[1], v[2]);
+  }
+
   // True if the next token on the current line is a number (used for optional fields).
   bool number_follows_on_line() {
     size_t p = pos_;
@@ -130,7 +141,7 @@ struct NffBuilder {
     std::vector<Vec3> vertices;
     std::vector<Vec3> normals;
     for (int i = 0; i < vertex_count; ++i) {
-      vertices.push_back(tokens.vec3("polygon vertex"));
+      vertices.push_back(tokens.point("polygon vertex", scene));
       if (with_normals) normals.push_back(tokens.vec3("polygon vertex normal"));
     }
     const auto triangles = triangulate_polygon(vertices);
@@ -161,11 +172,34 @@ struct NffBuilder {
   }
 };
 
+// The first `from` record's point, or the origin if there is none that reads as three
+// finite numbers (the reader then reports what is wrong with it).
+std::array<double, 3> find_viewpoint(const std::string& text) {
+  std::istringstream lines(text);
+  std::string line;
+  while (std::getline(lines, line)) {
+    line = line.substr(0, line.find('#'));
+    std::istringstream words(line);
+    std::string first;
+    if (!(words >> first) || first != "from") continue;
+    std::array<double, 3> p{};
+    for (double& c : p) {
+      std::string word;
+      if (!(words >> word)) return {0, 0, 0};
+      char* end = nullptr;
+      c = std::strtod(word.c_str(), &end);
+      if (end == word.c_str() || *end != '\0' || !std::isfinite(c) || std::fabs(c) > kMaxSceneNumber) return {0, 0, 0};
+    }
+    return p;
+  }
+  return {0, 0, 0};
+}
+
 void read_view(NffTokens& tokens, Scene& scene, int& resolution_x, int& resolution_y, float& angle) {
   tokens.expect_keyword("from");
-  scene.camera.from = tokens.vec3("from");
+  scene.camera.from = tokens.point("from", scene);
   tokens.expect_keyword("at");
-  scene.camera.at = tokens.vec3("at");
+  scene.camera.at = tokens.point("at", scene);
   tokens.expect_keyword("up");
   scene.camera.up = tokens.vec3("up");
   tokens.expect_keyword("angle");
@@ -185,10 +219,14 @@ void read_view(NffTokens& tokens, Scene& scene, int& resolution_x, int& resoluti
 
 }  // namespace
 
-Scene read_nff(std::istream& in, const std::string& source_name, NffReadReport* report) {
-  NffTokens tokens(in, source_name);
+Scene read_nff(std::istream& in, const std::string& source_name, NffReadReport* report, bool camera_relative) {
+  std::stringstream text;
+  text << in.rdbuf();
+  NffTokens tokens(text, source_name);
   NffBuilder b;
   b.scene.source = source_name;
+  // The whole scene in the frame of its viewpoint, whether or not the `v` record comes first.
+  if (camera_relative) b.scene.file_origin = find_viewpoint(text.str());
   bool have_view = false;
   int resolution_x = 512, resolution_y = 512;
   float angle = 45;
@@ -200,7 +238,7 @@ Scene read_nff(std::istream& in, const std::string& source_name, NffReadReport* 
     } else if (keyword == "b") {
       b.scene.background = tokens.vec3("background colour");
     } else if (keyword == "l") {
-      b.light_positions.push_back(tokens.vec3("light position"));
+      b.light_positions.push_back(tokens.point("light position", b.scene));
       b.light_colors.push_back(tokens.number_follows_on_line() ? tokens.vec3("light colour") : Rgb(1.0f));
     } else if (keyword == "f") {
       Material m;
@@ -219,7 +257,7 @@ Scene read_nff(std::istream& in, const std::string& source_name, NffReadReport* 
       b.have_material = true;
     } else if (keyword == "s") {
       Sphere s;
-      s.center = tokens.vec3("sphere centre");
+      s.center = tokens.point("sphere centre", b.scene);
       const float r = tokens.real("sphere radius");
       s.radius = std::fabs(r);
       s.inside_only = r < 0;
@@ -231,9 +269,9 @@ Scene read_nff(std::istream& in, const std::string& source_name, NffReadReport* 
       b.scene.spheres.push_back(s);
     } else if (keyword == "c") {
       Cone c;
-      c.base = tokens.vec3("cone base");
+      c.base = tokens.point("cone base", b.scene);
       const float r0 = tokens.real("cone base radius");
-      c.apex = tokens.vec3("cone apex");
+      c.apex = tokens.point("cone apex", b.scene);
       const float r1 = tokens.real("cone apex radius");
       // Both radii negative: only the inside is visible (NFF).
       c.inside_only = r0 < 0 && r1 < 0;

@@ -52,7 +52,8 @@ Scene default_scene() {
   // The sphereflake of the SPD `balls` generator at level 3 (820 spheres), re-dressed.
   std::stringstream nff;
   spd::write_spd_scene("balls", 3, nff);
-  Scene scene = read_nff(nff, "<default scene>");
+  // In the generator's coordinates: the view and the spheres below are placed in them.
+  Scene scene = read_nff(nff, "<default scene>", nullptr, /*camera_relative=*/false);
   scene.source = "<default scene>";
 
   Material flake;

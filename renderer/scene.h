@@ -2,6 +2,7 @@
 // Geometry lives here; materials and lights are shading's types, held here by value.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -101,6 +102,22 @@ class Scene {
   // includes, mesh files, glTF buffers and images). A batch records their contents' hashes
   // so that --resume re-renders a job when any of them changes.
   std::vector<std::string> input_files;
+  // Where the scene's origin lies in its file's coordinates. Scene files are decimal text:
+  // their readers subtract this point (the camera's position) in double from every position
+  // before rounding it to float, so that float's 24 bits are spent near the viewer and a
+  // scene renders the same wherever its file places it (camera-relative rendering: pbrt-v4's
+  // default "camera-world" rendering space). Zero where the scene keeps its file's
+  // coordinates.
+  std::array<double, 3> file_origin{0, 0, 0};
+  // A position given in the file's coordinates, in the scene's.
+  Vec3 from_file(double x, double y, double z) const {
+    return {float(x - file_origin[0]), float(y - file_origin[1]), float(z - file_origin[2])};
+  }
+  Vec3 from_file(const Vec3& p) const { return from_file(double(p.x), double(p.y), double(p.z)); }
+  // A position of the scene in its file's coordinates (what a user reads in `durer trace`).
+  std::array<double, 3> to_file(const Vec3& p) const {
+    return {double(p.x) + file_origin[0], double(p.y) + file_origin[1], double(p.z) + file_origin[2]};
+  }
 
   // Builds the geometry table, prepares buffers for sharing and gathers the lights that
   // geometry makes (gather_emissive_triangles), whichever reader filled the scene in. Call

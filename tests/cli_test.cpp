@@ -3,6 +3,8 @@
 // image behind; every success writes exactly what was asked for.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -296,6 +298,26 @@ TEST_F(Cli, trace_prints_json_whose_primary_ray_has_shadow_children) {
   EXPECT_EQ(shadow_rays, 1);  // one light
   EXPECT_EQ(trace["rays"]["shadow"], 1);
   EXPECT_TRUE(files_in(scenes_) == std::set<std::string>{"small.nff"});
+}
+
+// A scene far from its file's origin is rendered in the camera's frame, but `trace` speaks the
+// file's coordinates: the camera ray starts at the file's `from` and hits the sphere's front.
+TEST_F(Cli, trace_prints_positions_in_the_files_coordinates) {
+  const fs::path scene = write_scene(
+      "far.nff",
+      "v\nfrom 100000 -99995 100000\nat 100000 -100000 100000\nup 0 0 1\nangle 30\nhither 0\nresolution 9 9\n"
+      "l 100000 -99990 100005\nf 1 1 1 1 0 0 0 0\ns 100000 -100000 100000 1\n");
+  const auto result = run_durer("trace " + quoted(scene) + " --pixel 4 4");
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  const nlohmann::json tree = nlohmann::json::parse(result.output)["tree"];
+  EXPECT_EQ(tree["origin"], nlohmann::json::array({100000.0, -99995.0, 100000.0}));
+  ASSERT_TRUE(tree["hit"].is_object()) << tree.dump(2);
+  // On the sphere of radius 1 about (1e5, -1e5, 1e5), on its side facing the camera.
+  const auto& p = tree["hit"]["point"];
+  const double dx = p[0].get<double>() - 100000.0, dy = p[1].get<double>() + 100000.0,
+               dz = p[2].get<double>() - 100000.0;
+  EXPECT_NEAR(std::sqrt(dx * dx + dy * dy + dz * dz), 1.0, 1e-4);
+  EXPECT_GT(dy, 0.9);
 }
 
 }  // namespace

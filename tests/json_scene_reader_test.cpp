@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -27,6 +28,13 @@ void expect_vec_eq(const Vec3& actual, const Vec3& expected) {
   EXPECT_FLOAT_EQ(actual.x, expected.x);
   EXPECT_FLOAT_EQ(actual.y, expected.y);
   EXPECT_FLOAT_EQ(actual.z, expected.z);
+}
+
+// A position of the scene in the JSON's coordinates: the reader puts the scene in the
+// camera's frame (Scene::file_origin).
+Vec3 in_file(const Scene& scene, const Vec3& p) {
+  const auto q = scene.to_file(p);
+  return {float(q[0]), float(q[1]), float(q[2])};
 }
 
 const char* const kScene = R"({
@@ -89,8 +97,8 @@ std::string with_shape(const std::string& shape) {
 
 TEST(JsonSceneReader, camera_block_sets_the_view) {
   const Scene scene = read_json_scene(kScene, "scene.json");
-  expect_vec_eq(scene.camera.from, {0, -5, 1});
-  expect_vec_eq(scene.camera.at, {0, 0, 0.5f});
+  expect_vec_eq(in_file(scene, scene.camera.from), {0, -5, 1});
+  expect_vec_eq(in_file(scene, scene.camera.at), {0, 0, 0.5f});
   expect_vec_eq(scene.camera.up, {0, 0, 1});
   EXPECT_FLOAT_EQ(scene.camera.fov_degrees, 30);
   EXPECT_FLOAT_EQ(scene.camera.hither, 0.1f);
@@ -127,7 +135,7 @@ TEST(JsonSceneReader, materials_are_named_and_a_single_number_is_a_grey) {
 TEST(JsonSceneReader, lights_are_point_lights_with_optional_falloff) {
   const Scene scene = read_json_scene(kScene, "scene.json");
   ASSERT_EQ(scene.point_lights.size(), 2u);
-  expect_vec_eq(scene.point_lights[0].position, {1, 2, 3});
+  expect_vec_eq(in_file(scene, scene.point_lights[0].position), {1, 2, 3});
   expect_vec_eq(scene.point_lights[0].intensity, {2, 2, 2});
   EXPECT_FALSE(scene.point_lights[0].falloff);
   expect_vec_eq(scene.point_lights[1].intensity, {0.5f, 0.5f, 0.5f});
@@ -137,13 +145,13 @@ TEST(JsonSceneReader, lights_are_point_lights_with_optional_falloff) {
 TEST(JsonSceneReader, sphere_cone_and_cylinder_carry_their_geometry_and_material) {
   const Scene scene = read_json_scene(kScene, "scene.json");
   ASSERT_EQ(scene.spheres.size(), 1u);
-  expect_vec_eq(scene.spheres[0].center, {0, 0, 1});
+  expect_vec_eq(in_file(scene, scene.spheres[0].center), {0, 0, 1});
   EXPECT_FLOAT_EQ(scene.spheres[0].radius, 0.5f);
   EXPECT_EQ(scene.spheres[0].material, material_id(scene, "red"));
   ASSERT_EQ(scene.cones.size(), 2u);
   const Cone& cone = scene.cones[0];
-  expect_vec_eq(cone.base, {1, 0, 0});
-  expect_vec_eq(cone.apex, {1, 0, 1});
+  expect_vec_eq(in_file(scene, cone.base), {1, 0, 0});
+  expect_vec_eq(in_file(scene, cone.apex), {1, 0, 1});
   EXPECT_FLOAT_EQ(cone.base_radius, 0.4f);
   EXPECT_FLOAT_EQ(cone.apex_radius, 0.1f);
   EXPECT_EQ(cone.material, material_id(scene, "glass"));
@@ -160,7 +168,7 @@ TEST(JsonSceneReader, inline_mesh_keeps_positions_indices_and_unit_normals) {
   EXPECT_EQ(floor.name, "floor");
   EXPECT_EQ(floor.triangle_count(), 2u);
   ASSERT_EQ(floor.positions.size(), 4u);
-  expect_vec_eq(floor.positions[2], {2, 2, 0});
+  expect_vec_eq(in_file(scene, floor.positions[2]), {2, 2, 0});
   EXPECT_EQ(floor.indices, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3}));
   ASSERT_EQ(floor.normals.size(), 4u);
   expect_vec_eq(floor.normals[0], {0, 0, 1});  // given as (0, 0, 2)
@@ -201,14 +209,53 @@ TEST(JsonSceneReader, include_nff_reads_its_geometry_and_the_json_adds_to_it_and
   EXPECT_EQ(scene.meshes.size(), 1u);
   EXPECT_EQ(scene.point_lights.size(), 1u);
   EXPECT_EQ(scene.settings.width, 64);  // the NFF's resolution, which the JSON does not override
-  expect_vec_eq(scene.camera.from, {0, -20, 0});
-  expect_vec_eq(scene.camera.at, {0, 0, 0});  // the NFF's
+  expect_vec_eq(in_file(scene, scene.camera.from), {0, -20, 0});
+  expect_vec_eq(in_file(scene, scene.camera.at), {0, 0, 0});  // the NFF's
+  // The frame is the NFF's viewpoint, and the JSON's positions join the NFF's in it.
+  EXPECT_EQ(scene.file_origin, (std::array<double, 3>{0, -10, 0}));
+  expect_vec_eq(scene.spheres[1].center, {2, 10, 0});
+  expect_vec_eq(scene.spheres[2].center, {4, 10, 0});
   // The JSON's materials come after the NFF's, and its shapes refer to them by name.
   ASSERT_EQ(scene.materials.size(), 2u);
   EXPECT_EQ(scene.spheres[2].material, 1u);
   expect_vec_eq(scene.materials[1].color, {0, 0, 1});
   EXPECT_EQ(scene.spheres[0].material, 0u);
   fs::remove_all(folder);
+}
+
+// Far from the JSON's origin, positions are read in double less the camera's position, and
+// a mesh file's vertices move into the same frame: detail finer than float's spacing at 1e5
+// (0.0078) survives.
+TEST(JsonSceneReader, positions_are_read_in_double_in_the_cameras_frame_with_mesh_files) {
+  const fs::path folder = durer::testing::temporary_folder("json-camera-frame");
+  std::ofstream(folder / "tri.ply") << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                       "property float y\nproperty float z\nelement face 1\n"
+                                       "property list uchar int vertex_indices\nend_header\n"
+                                       "100000 0 0\n100001 0 0\n100000 1 0\n3 0 1 2\n";
+  std::ofstream(folder / "scene.json") << R"({
+    "camera": {"from": [100000.25, -5, 0.5], "at": [100000.25, 0, 0.5], "up": [0, 0, 1]},
+    "lights": [{"position": [100000.5, -5, 5]}],
+    "shapes": [{"type": "sphere", "center": [100000.2503, 0, 0.5], "radius": 0.001},
+               {"type": "mesh", "positions": [100000.0001, 0, 0, 100000.0002, 0, 0, 100000.0001, 0.001, 0],
+                "indices": [0, 1, 2]},
+               {"type": "mesh", "file": "tri.ply"}]
+  })";
+  const Scene scene = durer::read_json_scene_file((folder / "scene.json").string());
+  EXPECT_EQ(scene.file_origin, (std::array<double, 3>{100000.25, -5, 0.5}));
+  expect_vec_eq(scene.camera.from, {0, 0, 0});
+  expect_vec_eq(scene.camera.at, {0, 5, 0});
+  expect_vec_eq(scene.point_lights[0].position, {0.25f, 0, 4.5f});
+  EXPECT_EQ(scene.spheres[0].center.x, float(100000.2503 - 100000.25));
+  ASSERT_EQ(scene.meshes.size(), 2u);
+  EXPECT_NEAR(scene.meshes[0].positions[1].x - scene.meshes[0].positions[0].x, 1e-4f, 1e-8f);
+  expect_vec_eq(scene.meshes[1].positions[1], {0.75f, 5, -0.5f});
+  fs::remove_all(folder);
+}
+
+TEST(JsonSceneReader, a_camera_given_only_its_position_still_looks_at_the_files_origin) {
+  const Scene scene = read_json_scene(R"({"camera": {"from": [0, 0, 4]}})", "scene.json");
+  expect_vec_eq(scene.camera.from, {0, 0, 0});
+  expect_vec_eq(in_file(scene, scene.camera.at), {0, 0, 0});
 }
 
 TEST(JsonSceneReader, error_in_an_included_nff_names_the_nff_file_and_line) {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -35,9 +36,16 @@ const char* const kView =
     "hither 0.5\n"
     "resolution 64 48\n";
 
+// In the file's coordinates, so that each record's numbers read back as written; the
+// camera-relative frame has tests of its own.
 Scene parse(const std::string& text, const std::string& name = "test.nff") {
   std::istringstream in(text);
-  return read_nff(in, name);
+  return read_nff(in, name, nullptr, /*camera_relative=*/false);
+}
+
+Scene parse_camera_relative(const std::string& text) {
+  std::istringstream in(text);
+  return read_nff(in, "test.nff");
 }
 
 // Parses `text`, which must fail, and returns the error.
@@ -407,6 +415,45 @@ struct SpdCounts {
 
 // Names the case in test listings (ctest shows the parameter).
 void PrintTo(const SpdCounts& counts, std::ostream* os) { *os << counts.name; }
+
+// Camera-relative reading: a scene 1e5 from the file's origin keeps detail that float cannot
+// hold there (its spacing at 1e5 is 0.0078), because positions are read in double and the
+// viewpoint is subtracted before rounding.
+TEST(NffReader, positions_are_read_in_double_relative_to_the_viewpoint) {
+  const Scene scene = parse_camera_relative(
+      "s 100000.0001 -99999.9999 100000 0.001\n"  // before the view: the frame is still the viewpoint's
+      "v\nfrom 100000.25 -100000 100000\nat 100000 -99999 100000\nup 0 0 1\nangle 40\nhither 0.5\n"
+      "resolution 8 8\n"
+      "l 100001 -100000 100002\n"
+      "p 3\n100000.001 -99999 99999.999\n100000.002 -99999 99999.999\n100000.001 -99999 100000.001\n");
+  EXPECT_EQ(scene.file_origin[0], 100000.25);
+  EXPECT_EQ(scene.file_origin[1], -100000.0);
+  EXPECT_EQ(scene.file_origin[2], 100000.0);
+  expect_vec_eq(scene.camera.from, {0, 0, 0});
+  expect_vec_eq(scene.camera.at, {-0.25f, 1, 0});
+  ASSERT_EQ(scene.spheres.size(), 1u);
+  EXPECT_EQ(scene.spheres[0].center.x, float(100000.0001 - 100000.25));
+  EXPECT_EQ(scene.spheres[0].center.y, float(-99999.9999 + 100000.0));
+  EXPECT_EQ(scene.spheres[0].center.z, 0.0f);
+  // Rounded to float at 1e5, the first two vertices would be one point.
+  const TriangleMesh* flat = mesh_named(scene, "polygons");
+  ASSERT_NE(flat, nullptr);
+  ASSERT_EQ(flat->triangle_count(), 1u);
+  EXPECT_NEAR(flat->positions[1].x - flat->positions[0].x, 0.001f, 1e-7f);
+  expect_vec_eq(scene.point_lights[0].position, {0.75f, 0, 2});
+  // And back in the file's coordinates:
+  const auto p = scene.to_file(scene.camera.at);
+  EXPECT_EQ(p[0], 100000.0);
+  EXPECT_EQ(p[1], -99999.0);
+}
+
+TEST(NffReader, file_coordinates_are_kept_when_asked) {
+  std::istringstream in(std::string(kView) + "s 100000.0001 0 0 1\n");
+  const Scene scene = read_nff(in, "test.nff", nullptr, /*camera_relative=*/false);
+  EXPECT_EQ(scene.file_origin, (std::array<double, 3>{0, 0, 0}));
+  expect_vec_eq(scene.camera.from, {0, -10, 0});
+  EXPECT_EQ(scene.spheres[0].center.x, 100000.0f);
+}
 
 class SpdScene : public ::testing::TestWithParam<SpdCounts> {};
 

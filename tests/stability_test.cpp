@@ -7,6 +7,7 @@
 
 #include "apps/stability_degenerate.h"
 #include "apps/stability_optics.h"
+#include "apps/stability_placement.h"
 #include "apps/stability_recursion.h"
 #include "apps/stability_scenes.h"
 #include "apps/stability_self_intersection.h"
@@ -355,6 +356,37 @@ TEST(DeepRecursion, a_path_at_the_depth_limit_needs_no_stack_in_proportion_to_it
   // The camera ray, 10,000 reflections, and the last hit's shadow ray.
   EXPECT_EQ(outcome.tree_height, kDepth + 2);
   EXPECT_TRUE(outcome.finite);
+}
+
+// ---------------------------------------------------------------- placement
+
+// The sphereflake moved 1e5 from the origin in its file: in the file's coordinates rounded to
+// float, its small spheres snap to a grid of 0.0078 and most of the picture changes; read
+// camera-relative, it is the picture at the origin.
+TEST(Placement, a_scene_moved_1e5_away_renders_as_at_the_origin_when_read_camera_relative) {
+  TracingThreads threads(2);
+  constexpr int kSize = 64;
+  const std::string nff = spd_nff("balls", 3);
+  const std::string moved = moved_nff(nff, 1.0, 1e5);
+  const int relative = pixels_differing(render_nff(nff, kSize, true), render_nff(moved, kSize, true));
+  const int file = pixels_differing(render_nff(nff, kSize, false), render_nff(moved, kSize, false));
+  EXPECT_EQ(relative, 0);
+  EXPECT_GT(file, kSize * kSize / 2);
+}
+
+TEST(Placement, moved_nff_moves_positions_and_scales_lengths_only) {
+  const std::string text =
+      "v\nfrom 1 2 3\nat 0 0 0\nup 0 0 1\nangle 45\nhither 0.5\nresolution 4 4\nl 1 1 1 0.5 0.5 0.5\n"
+      "s 1 0 0 0.25\npp 3\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n";
+  std::istringstream in(moved_nff(text, 2.0, 10.0));
+  const Scene scene = read_nff(in, "moved", nullptr, false);
+  EXPECT_EQ(scene.camera.from, Vec3(12, -6, 16));
+  EXPECT_EQ(scene.camera.hither, 1.0f);
+  EXPECT_EQ(scene.spheres[0].center, Vec3(12, -10, 10));
+  EXPECT_EQ(scene.spheres[0].radius, 0.5f);
+  EXPECT_EQ(scene.point_lights[0].position, Vec3(12, -8, 12));
+  EXPECT_EQ(scene.meshes[0].positions[1], Vec3(12, -10, 10));
+  EXPECT_EQ(scene.meshes[0].normals[1], Vec3(0, 0, 1));
 }
 
 // ---------------------------------------------------------------- degenerate input
