@@ -8,6 +8,9 @@ set(DURER_TEST_DISCOVERY_TIMEOUT 60 CACHE STRING "Seconds gtest_discover_tests w
 # The LD_PRELOAD shim of fault_injection_test.cpp: fsync fails as on a full disk.
 add_library(durer_fsync_failure_shim MODULE fsync_failure_shim.cpp)
 target_link_libraries(durer_fsync_failure_shim PRIVATE ${CMAKE_DL_LIBS})
+# The LD_PRELOAD shim of batch_kill_resume_test.cpp: SIGKILL just before the Nth file call.
+add_library(durer_kill_shim MODULE kill_shim.cpp)
+target_link_libraries(durer_kill_shim PRIVATE ${CMAKE_DL_LIBS})
 
 # The data the tests read lives in tests/data: the Khronos glTF models as they are, and the SPD
 # scenes packed in spd.tar.gz (667 KB for 4.9 MB of NFF text), unpacked here into the build tree.
