@@ -44,3 +44,6 @@ endforeach()
 # The Draco test encodes its own compressed mesh with Draco's encoder, which it gets from
 # durer_io's link to libdraco. Naming draco::draco here would put libdraco before libtinygltf
 # (see the top-level CMakeLists.txt), and its tinygltf would then win.
+
+target_compile_definitions(batch_kill_resume_test PRIVATE DURER_KILL_SHIM="$<TARGET_FILE:durer_kill_shim>")
+add_dependencies(batch_kill_resume_test durer_kill_shim)
