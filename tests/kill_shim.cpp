@@ -1,7 +1,7 @@
 // The kill-and-resume test's LD_PRELOAD shim (batch_kill_resume_test.cpp). With
 // DURER_KILL_AT_FILE_CALL="KIND N" the process sends itself SIGKILL just before its Nth call of
-// KIND, one of: write (to a regular file), fsync (fsync or fdatasync, of a file or a folder)
-// and rename. A kill after a delay lands between the steps of writing a file only by luck (an
+// KIND, one of: write (the first write() to a file: an image written by many writes, as a
+// TIFF is, counts once), fsync (fsync or fdatasync, of a file or a folder) and rename. A kill after a delay lands between the steps of writing a file only by luck (an
 // image's bytes go out in one write() of microseconds); this one lands there every time.
 // Calls on files opened for appending (the batch's log) are not counted, so that every kill
 // point is in the writing of an output. With DURER_COUNT_FILE_CALLS=PATH, the process writes
@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <mutex>
 
 namespace {
 
@@ -50,9 +51,18 @@ bool appending(int fd) {
   return flags >= 0 && (flags & O_APPEND) != 0;
 }
 
-bool output_file(int fd) {
+// Whether this write() to `fd` is the first to an output file since a write to another file.
+bool first_write_to_an_output(int fd) {
   struct stat st;
-  return ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && !appending(fd);
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || appending(fd)) return false;
+  static std::mutex mutex;
+  static dev_t last_device = 0;
+  static ino_t last_inode = 0;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (st.st_dev == last_device && st.st_ino == last_inode) return false;
+  last_device = st.st_dev;
+  last_inode = st.st_ino;
+  return true;
 }
 
 template <class Function>
@@ -73,7 +83,7 @@ __attribute__((destructor)) void report_calls() {
 
 extern "C" ssize_t write(int fd, const void* bytes, size_t n) {
   static const auto real = next<ssize_t (*)(int, const void*, size_t)>("write");
-  if (output_file(fd)) count(kWrite);
+  if (first_write_to_an_output(fd)) count(kWrite);
   return real(fd, bytes, n);
 }
 
