@@ -133,8 +133,9 @@ Decoded decode(const fs::path& file) {
   return d;
 }
 
-// The durer: attributes, less the two that time the render: those make the files' bytes differ
-// from one run to the next, so outputs are compared by their pixels and the other attributes.
+// The durer: attributes, less the two that time the render. Those, and the DateTime that
+// OpenImageIO writes into EXR, JPEG and TIFF files, make the files' bytes differ from one run
+// to the next, so outputs are compared by their pixels and the other attributes instead.
 std::map<std::string, std::string> stable_attributes(const fs::path& file) {
   auto attributes = durer::read_image_attributes(file.string(), "durer:");
   attributes.erase("durer:render_time_s");
