@@ -9,7 +9,8 @@
 // fsync or rename of an output, each kind in turn, where a delay alone would rarely land:
 // writing a small image takes microseconds of a second's batch. Every kill point is a valid
 // one, so how fast the machine is changes where the kills land but not whether the test
-// passes. DURER_KILL_RESUME_SEED=N runs it with another seed.
+// passes. DURER_KILL_RESUME_SEED=N runs it with another seed. A second test kills a job with
+// two outputs before each of its file calls in turn.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -93,8 +94,9 @@ const char* const kManifest = R"({"defaults": {"resolution": [64, 64], "spp": 16
   {"name": "cone wide", "scene": "scenes/cone.nff", "output": "run/exr/cone_wide.exr", "resolution": [96, 48]}
 ]})";
 
-// The batch's tasks as durer names them, each with its outputs (relative to run/).
-const std::vector<std::pair<std::string, std::vector<std::string>>> kTasks = {
+// A batch's tasks as durer names them, each with its outputs (relative to run/).
+using Tasks = std::vector<std::pair<std::string, std::vector<std::string>>>;
+const Tasks kTasks = {
     {"sphere", {"exr/sphere.exr"}},
     {"sphere display", {"display/sphere.png"}},
     {"turn frame 1", {"exr/turn_01.exr"}},
@@ -106,6 +108,11 @@ const std::vector<std::pair<std::string, std::vector<std::string>>> kTasks = {
     {"cone", {"exr/cone.exr"}},
     {"cone wide", {"exr/cone_wide.exr"}},
 };
+
+// One job with two outputs in two folders: a kill between them leaves the first in place.
+const char* const kPairManifest = R"({"jobs": [{"name": "pair", "scene": "scenes/balls.nff",
+  "output": ["run/exr/pair.exr", "run/display/pair.png"], "resolution": [96, 72], "spp": 16}]})";
+const Tasks kPairTasks = {{"pair", {"exr/pair.exr", "display/pair.png"}}};
 
 // Every channel of every pixel as stored, decoded to float (exact for 8-bit files too).
 struct Decoded {
@@ -150,6 +157,20 @@ struct Exit {
   int code = -1;        // the exit code when it exited
 };
 
+ino_t inode(const fs::path& file) {
+  struct stat st;
+  return ::stat(file.c_str(), &st) == 0 ? st.st_ino : 0;
+}
+
+// "durer: batch: 3 ok, 7 skipped, 0 failed, in 1.2 s" as {ok, skipped, failed}.
+std::vector<int> summary(const std::string& output) {
+  const size_t at = output.rfind("durer: batch: ");
+  int ok = -1, skipped = -1, failed = -1;
+  if (at != std::string::npos)
+    std::sscanf(output.c_str() + at, "durer: batch: %d ok, %d skipped, %d failed", &ok, &skipped, &failed);
+  return {ok, skipped, failed};
+}
+
 class BatchKillResume : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -159,6 +180,8 @@ class BatchKillResume : public ::testing::Test {
     std::ofstream(dir_ / "scenes" / "balls.nff") << kBalls;
     std::ofstream(dir_ / "scenes" / "cone.nff") << kCone;
     std::ofstream(dir_ / "jobs.json") << kManifest;
+    std::ofstream(dir_ / "pair.json") << kPairManifest;
+    manifest_ = dir_ / "jobs.json";
     run_ = dir_ / "run";
     reference_ = dir_ / "reference";
     make_output_folders();
@@ -180,7 +203,7 @@ class BatchKillResume : public ::testing::Test {
   // unless it exits first. `environment` is added to this process's. Output goes to a file.
   Exit run_batch(bool resume, std::optional<std::chrono::duration<double>> kill_after,
                  const std::vector<std::string>& environment, double* seconds = nullptr) {
-    std::vector<std::string> arguments = {DURER_BINARY, "batch", (dir_ / "jobs.json").string(), "--threads", "2",
+    std::vector<std::string> arguments = {DURER_BINARY, "batch", manifest_.string(), "--threads", "2",
                                           "--log", (run_ / "log.jsonl").string()};
     if (resume) arguments.push_back("--resume");
     std::vector<std::string> variables = environment;
@@ -248,11 +271,71 @@ class BatchKillResume : public ::testing::Test {
     return s.str();
   }
 
+  // Renders the uninterrupted reference in run/ and moves it to reference/ (the outputs'
+  // absolute paths are part of the job hash in their metadata, which then matches); returns
+  // its writes, fsyncs and renames of outputs, by the shim's count.
+  std::map<std::string, long> render_reference(double* seconds) {
+    const int task_count = int(tasks_.size());
+    const fs::path calls_file = dir_ / "file-calls.txt";
+    const Exit reference =
+        run_batch(false, std::nullopt, shim_environment("DURER_COUNT_FILE_CALLS=" + calls_file.string()), seconds);
+    std::map<std::string, long> file_calls;
+    EXPECT_EQ(reference.code, 0) << last_output();
+    EXPECT_EQ(summary(last_output()), (std::vector<int>{task_count, 0, 0})) << last_output();
+    std::ifstream counts(calls_file);
+    for (std::string kind; counts >> kind;) counts >> file_calls[kind];
+    for (const char* kind : {"write", "fsync", "rename"})
+      EXPECT_GE(file_calls[kind], task_count) << "the shim counted too few calls of " << kind;
+    fs::remove_all(reference_);
+    fs::rename(run_, reference_);
+    make_output_folders();
+    return file_calls;
+  }
+
+  // The last --resume, to the end: it renders what is missing and skips what is complete,
+  // and leaves the uninterrupted run's outputs and no temporary.
+  void resume_to_the_end(const std::string& when) {
+    const int task_count = int(tasks_.size());
+    const std::set<std::string> done = complete_tasks();
+    std::map<std::string, ino_t> done_inodes;
+    for (const auto& [task, files] : tasks_)
+      if (done.count(task))
+        for (const std::string& f : files) done_inodes[f] = inode(run_ / f);
+    const fs::path log = run_ / "log.jsonl";
+    const auto log_start = fs::exists(log) ? fs::file_size(log) : 0;
+    const Exit last = run_batch(true, std::nullopt, {});
+    ASSERT_EQ(last.code, 0) << when << "\n" << last_output();
+    EXPECT_EQ(summary(last_output()), (std::vector<int>{task_count - int(done.size()), int(done.size()), 0}))
+        << when << "\n" << last_output();
+    std::ifstream in(log);
+    in.seekg(std::streamoff(log_start));
+    std::map<std::string, std::string> status;
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty()) continue;  // the break before a record after a line a kill cut short
+      const json record = json::parse(line, nullptr, false);
+      ASSERT_TRUE(record.is_object()) << when << ": the last run's log line does not parse: " << line;
+      EXPECT_TRUE(status.emplace(record["job"].get<std::string>(), record["status"].get<std::string>()).second)
+          << when << ": two lines for " << record["job"];
+    }
+    std::map<std::string, std::string> expected;
+    for (const auto& [task, files] : tasks_) expected[task] = done.count(task) ? "skipped" : "ok";
+    EXPECT_EQ(status, expected) << when;
+    for (const auto& [file, before] : done_inodes)
+      EXPECT_EQ(inode(run_ / file), before) << when << ": " << file << " was complete and was written again";
+
+    for (const auto& [task, files] : tasks_)
+      for (const std::string& f : files) {
+        ASSERT_TRUE(fs::exists(run_ / f)) << when << ": " << f << " is missing";
+        expect_same_image(run_ / f, reference_ / f, when);
+      }
+    EXPECT_EQ(expect_only_complete_outputs(when), 0) << when << ": temporaries are left";
+  }
+
   // Every file in run/ under a real output name decodes whole and is the reference's image;
   // anything else there is the log or a temporary. Returns how many temporaries there are.
   int expect_only_complete_outputs(const std::string& when) const {
     std::set<std::string> outputs;
-    for (const auto& [task, files] : kTasks) outputs.insert(files.begin(), files.end());
+    for (const auto& [task, files] : tasks_) outputs.insert(files.begin(), files.end());
     int temporaries = 0;
     for (const auto& entry : fs::recursive_directory_iterator(run_)) {
       if (!entry.is_regular_file()) continue;
@@ -287,7 +370,7 @@ class BatchKillResume : public ::testing::Test {
   // The tasks whose outputs are all in run/ now.
   std::set<std::string> complete_tasks() const {
     std::set<std::string> done;
-    for (const auto& [task, files] : kTasks) {
+    for (const auto& [task, files] : tasks_) {
       bool all = true;
       for (const std::string& f : files) all &= fs::exists(run_ / f);
       if (all) done.insert(task);
@@ -296,49 +379,24 @@ class BatchKillResume : public ::testing::Test {
   }
 
   fs::path dir_;
+  fs::path manifest_;
+  Tasks tasks_ = kTasks;  // the manifest's
   fs::path run_;        // where every run writes
   fs::path reference_;  // the uninterrupted run's outputs
   fs::path last_output_;
   int runs_ = 0;
 };
 
-ino_t inode(const fs::path& file) {
-  struct stat st;
-  return ::stat(file.c_str(), &st) == 0 ? st.st_ino : 0;
-}
-
-// "durer: batch: 3 ok, 7 skipped, 0 failed, in 1.2 s" as {ok, skipped, failed}.
-std::vector<int> summary(const std::string& output) {
-  const size_t at = output.rfind("durer: batch: ");
-  int ok = -1, skipped = -1, failed = -1;
-  if (at != std::string::npos)
-    std::sscanf(output.c_str() + at, "durer: batch: %d ok, %d skipped, %d failed", &ok, &skipped, &failed);
-  return {ok, skipped, failed};
-}
-
 TEST_F(BatchKillResume, random_kills_then_resume_give_the_uninterrupted_outputs) {
   const char* seed_variable = std::getenv("DURER_KILL_RESUME_SEED");
   const unsigned seed = seed_variable ? unsigned(std::strtoul(seed_variable, nullptr, 10)) : kDefaultSeed;
   SCOPED_TRACE("seed " + std::to_string(seed) + " (DURER_KILL_RESUME_SEED=" + std::to_string(seed) + " repeats it)");
   std::mt19937 random(seed);
-  const int task_count = int(kTasks.size());
+  const int task_count = int(tasks_.size());
 
-  // The uninterrupted reference, rendered in run/ and then moved to reference/: the outputs'
-  // absolute paths are part of the job hash in their metadata, which then matches.
-  const fs::path calls_file = dir_ / "file-calls.txt";
   double uninterrupted_s = 0;
-  const Exit reference = run_batch(false, std::nullopt, shim_environment("DURER_COUNT_FILE_CALLS=" + calls_file.string()),
-                                   &uninterrupted_s);
-  ASSERT_EQ(reference.code, 0) << last_output();
-  ASSERT_EQ(summary(last_output()), (std::vector<int>{task_count, 0, 0})) << last_output();
-  // The uninterrupted run's writes, fsyncs and renames of its outputs, by the shim's count.
-  std::map<std::string, long> file_calls;
-  std::ifstream counts(calls_file);
-  for (std::string kind; counts >> kind;) counts >> file_calls[kind];
-  for (const char* kind : {"write", "fsync", "rename"})
-    ASSERT_GE(file_calls[kind], task_count) << "the shim counted too few calls of " << kind;
-  fs::rename(run_, reference_);
-  make_output_folders();
+  std::map<std::string, long> file_calls = render_reference(&uninterrupted_s);
+  if (HasFatalFailure()) return;
   // How long durer takes to start and stop with nothing to do: a resumed run lasts about
   // that plus its share of the rendering.
   std::ofstream(dir_ / "none.json") << R"({"jobs": []})";
@@ -391,46 +449,39 @@ TEST_F(BatchKillResume, random_kills_then_resume_give_the_uninterrupted_outputs)
   }
   std::printf("%d of %d runs killed\n", killed, kKills);
 
-  // The last --resume, to the end: it renders what is missing and skips what is complete.
-  const std::set<std::string> done = complete_tasks();
-  std::map<std::string, ino_t> done_inodes;
-  for (const auto& [task, files] : kTasks)
-    if (done.count(task))
-      for (const std::string& f : files) done_inodes[f] = inode(run_ / f);
-  const fs::path log = run_ / "log.jsonl";
-  const auto log_start = fs::exists(log) ? fs::file_size(log) : 0;
-  const Exit last = run_batch(true, std::nullopt, {});
-  ASSERT_EQ(last.code, 0) << last_output();
-  EXPECT_EQ(summary(last_output()), (std::vector<int>{task_count - int(done.size()), int(done.size()), 0}))
-      << last_output();
-  std::ifstream in(log);
-  in.seekg(std::streamoff(log_start));
-  std::map<std::string, std::string> status;
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty()) continue;  // the break before a record after a line a kill cut short
-    const json record = json::parse(line, nullptr, false);
-    ASSERT_TRUE(record.is_object()) << "the last run's log line does not parse: " << line;
-    EXPECT_TRUE(status.emplace(record["job"].get<std::string>(), record["status"].get<std::string>()).second)
-        << "two lines for " << record["job"];
-  }
-  std::map<std::string, std::string> expected;
-  for (const auto& [task, files] : kTasks) expected[task] = done.count(task) ? "skipped" : "ok";
-  EXPECT_EQ(status, expected);
-  for (const auto& [file, before] : done_inodes)
-    EXPECT_EQ(inode(run_ / file), before) << file << " was complete and was written again";
-
-  // The same outputs as the uninterrupted run, and no temporary anywhere.
-  for (const auto& [task, files] : kTasks)
-    for (const std::string& f : files) {
-      ASSERT_TRUE(fs::exists(run_ / f)) << f;
-      expect_same_image(run_ / f, reference_ / f, "after the last --resume");
-    }
-  EXPECT_EQ(expect_only_complete_outputs("after the last --resume"), 0) << "temporaries are left";
+  resume_to_the_end("after the last --resume");
+  if (HasFatalFailure()) return;
 
   // And another --resume has nothing to do.
   const Exit again = run_batch(true, std::nullopt, {});
   EXPECT_EQ(again.code, 0) << last_output();
   EXPECT_EQ(summary(last_output()), (std::vector<int>{0, task_count, 0})) << last_output();
+}
+
+// Every kill point among the file calls of a job with two outputs in two folders, each in a
+// fresh folder and followed by one --resume: before the first output's write, fsync or rename
+// nothing is in place; between the two, the first output is and the second not; after the
+// last rename both are.
+TEST_F(BatchKillResume, a_kill_before_each_file_call_of_a_two_output_job_then_resume_give_the_uninterrupted_outputs) {
+  manifest_ = dir_ / "pair.json";
+  tasks_ = kPairTasks;
+  const std::map<std::string, long> file_calls = render_reference(nullptr);
+  if (HasFailure()) return;
+  int points = 0;
+  for (const char* kind : {"write", "fsync", "rename"})
+    for (long n = 1; n <= file_calls.at(kind); ++n) {
+      fs::remove_all(run_);
+      make_output_folders();
+      const std::string when = std::string("SIGKILL before ") + kind + " " + std::to_string(n);
+      const Exit exit = run_batch(false, std::nullopt,
+                                  shim_environment("DURER_KILL_AT_FILE_CALL=" + std::string(kind) + " " + std::to_string(n)));
+      EXPECT_TRUE(exit.killed) << when << ": the run was not killed\n" << last_output();
+      expect_only_complete_outputs(when);
+      resume_to_the_end(when);
+      if (HasFatalFailure()) return;
+      ++points;
+    }
+  std::printf("%d kill points\n", points);
 }
 
 }  // namespace
