@@ -112,7 +112,7 @@ const Tasks kTasks = {
 // One job with two outputs in two folders, one encoded in memory and one written by its
 // plugin: a kill between them leaves the first in place.
 const char* const kPairManifest = R"({"jobs": [{"name": "pair", "scene": "scenes/balls.nff",
-  "output": ["run/exr/pair.exr", "run/display/pair.tif"], "resolution": [96, 72], "spp": 16}]})";
+  "output": ["run/exr/pair.exr", "run/display/pair.tif"], "resolution": [64, 48], "spp": 4}]})";
 const Tasks kPairTasks = {{"pair", {"exr/pair.exr", "display/pair.tif"}}};
 
 // Every channel of every pixel as stored, decoded to float (exact for 8-bit files too).
