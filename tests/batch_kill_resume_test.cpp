@@ -3,9 +3,9 @@
 // pixel and attribute for attribute; at no point is there a partial file under a real output
 // name; no temporary is left at the end; and the last --resume skips what was already done.
 //
-// Half the kills come after a random delay, drawn over the time the run has left by the
-// uninterrupted run's duration, so they land anywhere (loading, rendering, the checks of
-// --resume, writing). The other half come from tests/kill_shim.cpp just before a random write,
+// Half the kills come after a random delay, drawn over the time the run has left (estimated
+// from the uninterrupted run's duration), so they land anywhere: loading, rendering, the checks
+// of --resume, writing. The other half come from tests/kill_shim.cpp just before a random write,
 // fsync or rename of an output, each kind in turn, where a delay alone would rarely land:
 // writing a small image takes microseconds of a second's batch. Every kill point is a valid
 // one, so how fast the machine is changes where the kills land but not whether the test
