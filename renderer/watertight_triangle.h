@@ -34,15 +34,18 @@ inline RayShear ray_shear(const Vec3& direction) {
   return s;
 }
 
-// The watertight test without back-face culling: the vertices are translated to the ray
-// origin and sheared so that the ray runs along +z; the 2D edge functions U, V, W of the
-// projected vertices then decide inside/outside, and where one is exactly zero it is
-// recomputed in double. Each projected vertex is computed once per triangle from the
-// vertex alone, so triangles that share an edge or a vertex evaluate it identically: no
-// ray passes between them.
-// Reports t and the barycentrics (u, v) of p1 and p2, Embree's convention.
+// The watertight test: the vertices are translated to the ray origin and sheared so that
+// the ray runs along +z; the 2D edge functions U, V, W of the projected vertices then decide
+// inside/outside, and where one is exactly zero it is recomputed in double. Each projected
+// vertex is computed once per triangle from the vertex alone, so triangles that share an
+// edge or a vertex evaluate it identically: no ray passes between them.
+// Reports t and the barycentrics (u, v) of p1 and p2, Embree's convention. The determinant
+// U + V + W is negative where the ray runs along the winding normal cross(p1 − p0, p2 − p0),
+// that is where it meets the triangle's back (the shear keeps the winding); `cull_back`
+// rejects those hits.
 inline bool intersect_triangle_watertight(const Vec3& origin, const RayShear& s, const Vec3& p0, const Vec3& p1,
-                                          const Vec3& p2, float t_min, float t_max, float& t, float& bu, float& bv) {
+                                          const Vec3& p2, float t_min, float t_max, float& t, float& bu, float& bv,
+                                          bool cull_back = false) {
   const int kx = s.kx, ky = s.ky, kz = s.kz;
   const float sx = s.sx, sy = s.sy, sz = s.sz;
   const Vec3 a = p0 - origin, b = p1 - origin, c = p2 - origin;
@@ -57,7 +60,7 @@ inline bool intersect_triangle_watertight(const Vec3& origin, const RayShear& s,
   }
   if ((u < 0 || v < 0 || w < 0) && (u > 0 || v > 0 || w > 0)) return false;
   const float det = u + v + w;
-  if (det == 0) return false;
+  if (det == 0 || (cull_back && det < 0)) return false;
   const float tt = (u * (sz * a[kz]) + v * (sz * b[kz]) + w * (sz * c[kz])) / det;
   if (!(tt > t_min && tt < t_max)) return false;
   t = tt;
@@ -76,9 +79,12 @@ inline bool intersect_triangle_watertight(const Vec3& origin, const Vec3& direct
 // test's, in the same order and without fused multiply-adds, so each lane gives the scalar
 // result bit for bit, and triangles that share an edge still evaluate it identically. A lane
 // with an edge function exactly zero is redone in double, as the scalar test does. Returns
-// the lane of the closest hit in (t_min, t_max), or -1; NaN lanes never hit.
+// the lane of the closest hit in (t_min, t_max), or -1; NaN lanes never hit. Lanes whose bit
+// is set in `cull_back` do not hit from behind (the scalar test's `cull_back`), so that a
+// culled lane's back leaves the closest hit to the group's other lanes.
 inline int intersect_triangles_watertight4(const Vec3& origin, const RayShear& s, const float (&vertex)[3][3][4],
-                                           float t_min, float t_max, float& t, float& bu, float& bv) {
+                                           float t_min, float t_max, float& t, float& bu, float& bv,
+                                           int cull_back = 0) {
   const __m128 ox = _mm_set1_ps(origin[s.kx]), oy = _mm_set1_ps(origin[s.ky]), oz = _mm_set1_ps(origin[s.kz]);
   const __m128 sx = _mm_set1_ps(s.sx), sy = _mm_set1_ps(s.sy), sz = _mm_set1_ps(s.sz);
   __m128 px[3], py[3], pz[3];
@@ -117,6 +123,7 @@ inline int intersect_triangles_watertight4(const Vec3& origin, const RayShear& s
   const __m128 hit = _mm_and_ps(_mm_and_ps(_mm_or_ps(all_ge, all_le), _mm_cmpneq_ps(det, zero)),
                                 _mm_and_ps(_mm_cmpgt_ps(tt, _mm_set1_ps(t_min)), _mm_cmplt_ps(tt, _mm_set1_ps(t_max))));
   int mask = _mm_movemask_ps(hit);
+  if (cull_back) mask &= ~(cull_back & _mm_movemask_ps(_mm_cmplt_ps(det, zero)));
   if (!mask) return -1;
   alignas(16) float ts[4], vs[4], ws[4], dets[4];
   _mm_store_ps(ts, tt), _mm_store_ps(vs, v), _mm_store_ps(ws, w), _mm_store_ps(dets, det);

@@ -8,7 +8,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <draco/compression/encode.h>
@@ -19,6 +21,7 @@
 #include "io/mikktspace.h"
 #include "io/scene_error.h"
 #include "renderer/embree/embree_intersector.h"
+#include "renderer/naive/naive_intersector.h"
 #include "renderer/sample_loop.h"
 #include "renderer/threading.h"
 #include "shading/light_sampling.h"
@@ -381,6 +384,18 @@ Scene culling_scene(const fs::path& dir, bool double_sided) {
   return scene;
 }
 
+// The three triangle tests that cull: Embree's backend with durer's watertight triangles and
+// with its own, and the naive backend.
+std::vector<std::pair<std::string, std::unique_ptr<durer::Intersector>>> every_backend(const Scene& scene) {
+  std::vector<std::pair<std::string, std::unique_ptr<durer::Intersector>>> backends;
+  backends.emplace_back("embree", durer::make_embree_intersector(scene));
+  durer::EmbreeOptions native;
+  native.watertight_triangles = false;
+  backends.emplace_back("embree (native triangles)", durer::make_embree_intersector(scene, native));
+  backends.emplace_back("naive", durer::make_naive_intersector(scene));
+  return backends;
+}
+
 TEST(GltfCulling, ASingleSidedFaceSeenFromBehindIsCulledForEveryIntegrator) {
   const fs::path dir = durer::testing::temporary_folder("culling");
   for (const bool double_sided : {false, true}) {
@@ -388,18 +403,20 @@ TEST(GltfCulling, ASingleSidedFaceSeenFromBehindIsCulledForEveryIntegrator) {
     const Scene scene = culling_scene(dir, double_sided);
     EXPECT_EQ(scene.materials[1].cull_back_faces, !double_sided);
     durer::TracingThreads threads(1);
-    const auto intersector = durer::make_embree_intersector(scene);
-    durer::WhittedIntegrator whitted(scene, *intersector, durer::WhittedOptions::from(scene.settings));
-    durer::PathIntegrator path(scene, *intersector, durer::PathOptions::from(scene.settings));
-    for (const durer::Integrator* integrator : {static_cast<const durer::Integrator*>(&whitted),
-                                                static_cast<const durer::Integrator*>(&path)}) {
-      durer::RenderStats stats;
-      const durer::Film film = durer::render_image(scene, *intersector, *integrator, scene.settings, stats);
-      // Culled: the green quad behind shows. Double-sided: the red quad's back, which emits
-      // too (glTF: a double-sided emitter emits from both sides).
-      // (A black glTF base still has its 4% specular layer, which reflects a little.)
-      const Rgb p = film.at(2, 2), expected = double_sided ? Rgb(1, 0, 0) : Rgb(0, 1, 0);
-      for (int k = 0; k < 3; ++k) EXPECT_NEAR(p[k], expected[k], 1e-3) << k;
+    for (const auto& [name, intersector] : every_backend(scene)) {
+      SCOPED_TRACE(name);
+      durer::WhittedIntegrator whitted(scene, *intersector, durer::WhittedOptions::from(scene.settings));
+      durer::PathIntegrator path(scene, *intersector, durer::PathOptions::from(scene.settings));
+      for (const durer::Integrator* integrator : {static_cast<const durer::Integrator*>(&whitted),
+                                                  static_cast<const durer::Integrator*>(&path)}) {
+        durer::RenderStats stats;
+        const durer::Film film = durer::render_image(scene, *intersector, *integrator, scene.settings, stats);
+        // Culled: the green quad behind shows. Double-sided: the red quad's back, which emits
+        // too (glTF: a double-sided emitter emits from both sides).
+        // (A black glTF base still has its 4% specular layer, which reflects a little.)
+        const Rgb p = film.at(2, 2), expected = double_sided ? Rgb(1, 0, 0) : Rgb(0, 1, 0);
+        for (int k = 0; k < 3; ++k) EXPECT_NEAR(p[k], expected[k], 1e-3) << k;
+      }
     }
   }
 }

@@ -159,7 +159,54 @@ void init_ray(const Ray& r, RTCRay& ray) {
   ray.flags = 0;
 }
 
-void attach_triangle_mesh(RTCDevice device, RTCScene scene, const TriangleMesh& mesh, unsigned geom_id) {
+// Which of a mesh's triangles are culled from behind (Material::cull_back_faces): `flags`
+// per triangle where the mesh mixes materials, empty where one material decides for all.
+struct MeshCulling {
+  std::vector<uint8_t> flags;
+  bool any = false, all = false;
+  bool culled(size_t triangle) const { return flags.empty() ? all : flags[triangle] != 0; }
+};
+
+MeshCulling mesh_culling(const TriangleMesh& mesh, const std::vector<Material>& materials) {
+  const auto culls = [&](uint32_t m) { return m < materials.size() && materials[m].cull_back_faces; };
+  MeshCulling c;
+  if (mesh.triangle_materials.empty()) {
+    c.any = c.all = culls(mesh.material);
+    return c;
+  }
+  const size_t n = mesh.triangle_count();
+  c.flags.resize(n);
+  c.all = n > 0;
+  for (size_t t = 0; t < n; ++t) {
+    c.flags[t] = culls(mesh.material_of(t));
+    c.any |= c.flags[t] != 0;
+    c.all &= c.flags[t] != 0;
+  }
+  if (c.all) c.flags.clear();
+  return c;
+}
+
+// Native triangles' filter, for closest and any hits alike: rejects a hit on the back of a
+// culled triangle, where the ray runs along Embree's geometry normal (Ng points out of the
+// counter-clockwise front, as durer's winding normal cross(p1 − p0, p2 − p0) does). Inside an
+// instance Embree hands the filter the ray and Ng in the mesh's own space, where the
+// winding defines the front however the instance mirrors it, as glTF's reversed winding
+// under a negative determinant asks. Traversal then goes on to the hits behind.
+void cull_back_filter(const RTCFilterFunctionNArguments* args) {
+  const CulledTriangles& culled = *static_cast<const CulledTriangles*>(args->geometryUserPtr);
+  RTCHitN* hit = args->hit;
+  const unsigned n = args->N;
+  for (unsigned i = 0; i < n; ++i) {
+    if (args->valid[i] != -1) continue;
+    if (!culled.culled.empty() && !culled.culled[RTCHitN_primID(hit, n, i)]) continue;
+    const Vec3 d = ray_direction(args->ray, n, i);
+    const Vec3 ng(RTCHitN_Ng_x(hit, n, i), RTCHitN_Ng_y(hit, n, i), RTCHitN_Ng_z(hit, n, i));
+    if (dot(d, ng) > 0) args->valid[i] = 0;
+  }
+}
+
+void attach_triangle_mesh(RTCDevice device, RTCScene scene, const TriangleMesh& mesh, const MeshCulling& culling,
+                          unsigned geom_id, EmbreeGeometryStore& store) {
   RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   // Shared, not copied: Embree reads durer's own buffers.
   rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, mesh.positions.data(), 0,
@@ -171,6 +218,18 @@ void attach_triangle_mesh(RTCDevice device, RTCScene scene, const TriangleMesh& 
     rtcSetGeometryTimeStepCount(geom, 2);
     rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 1, RTC_FORMAT_FLOAT3, mesh.positions_end.data(), 0,
                                sizeof(Vec3), mesh.positions_end.size());
+  }
+  // Only meshes with culled triangles get the filters: Embree calls none on the others.
+  if (culling.any) {
+    if (!rtcGetDeviceProperty(device, RTC_DEVICE_PROPERTY_FILTER_FUNCTION_SUPPORTED))
+      throw std::runtime_error(
+          "Embree: this Embree has no filter functions, which back-face culling with native triangles needs "
+          "(durer's own watertight triangles cull without them)");
+    CulledTriangles& culled = store.culled.emplace_back();
+    culled.culled = culling.flags;
+    rtcSetGeometryUserData(geom, &culled);
+    rtcSetGeometryIntersectFilterFunction(geom, cull_back_filter);
+    rtcSetGeometryOccludedFilterFunction(geom, cull_back_filter);
   }
   rtcCommitGeometry(geom);
   rtcAttachGeometryByID(scene, geom, geom_id);
@@ -214,7 +273,7 @@ uint32_t spread_bits_3d(uint32_t x) {
 
 // The mesh's triangles sorted by the Morton code of their centroids (at the shutter's
 // open), so that consecutive triangles, and so each group of four, lie close together.
-WatertightGroups group_triangles(const TriangleMesh& mesh) {
+WatertightGroups group_triangles(const TriangleMesh& mesh, const MeshCulling& culling) {
   WatertightGroups result;
   result.mesh = &mesh;
   const size_t n = mesh.triangle_count();
@@ -246,9 +305,11 @@ WatertightGroups group_triangles(const TriangleMesh& mesh) {
                       for (size_t g = range.begin(); g != range.end(); ++g) {
                         TriangleGroup4& group = result.groups[g];
                         group.count = uint32_t(std::min<size_t>(4, n - 4 * g));
+                        group.cull_back = 0;
                         for (uint32_t l = 0; l < 4; ++l) {
                           const uint32_t tri = uint32_t(keys[4 * g + std::min(l, group.count - 1)] & 0xffffffffu);
                           group.triangle[l] = tri;
+                          if (l < group.count && culling.culled(tri)) group.cull_back |= 1u << l;
                           const uint32_t* idx = &mesh.indices[3 * size_t(tri)];
                           for (int c = 0; c < 3; ++c) {
                             const Vec3& p = mesh.positions[idx[c]];
@@ -285,13 +346,17 @@ void watertight_bounds(const RTCBoundsFunctionArguments* args) {
 }
 
 // The closest hit among a group's triangles for one ray: the four-wide test on a static
-// mesh's copied vertices, or triangle by triangle at the ray's time on a moving mesh.
-template <bool Moving>
+// mesh's copied vertices, or triangle by triangle at the ray's time on a moving mesh. With
+// `Cull`, the group's culled triangles are not hit from behind. Inside an instance the ray
+// is in the mesh's own space, where the winding defines the front however the instance
+// mirrors it (glTF's reversed winding under a negative determinant).
+template <bool Moving, bool Cull>
 int closest_in_group(const WatertightGroups& groups, const TriangleGroup4& group, const Vec3& origin,
                      const RayShear& shear, float time, float t_min, float t_max, float& t, float& u, float& v,
                      Vec3 (&p)[3]) {
   if (!Moving) {
-    const int lane = intersect_triangles_watertight4(origin, shear, group.vertex, t_min, t_max, t, u, v);
+    const int cull_back = Cull ? int(group.cull_back) : 0;
+    const int lane = intersect_triangles_watertight4(origin, shear, group.vertex, t_min, t_max, t, u, v, cull_back);
     if (lane >= 0)
       for (int c = 0; c < 3; ++c)
         p[c] = Vec3(group.vertex[c][0][lane], group.vertex[c][1][lane], group.vertex[c][2][lane]);
@@ -301,7 +366,9 @@ int closest_in_group(const WatertightGroups& groups, const TriangleGroup4& group
   for (uint32_t l = 0; l < group.count; ++l) {
     Vec3 q[3];
     triangle_vertices(*groups.mesh, group.triangle[l], time, q);
-    if (!intersect_triangle_watertight(origin, shear, q[0], q[1], q[2], t_min, t_max, t, u, v)) continue;
+    if (!intersect_triangle_watertight(origin, shear, q[0], q[1], q[2], t_min, t_max, t, u, v,
+                                       Cull && (group.cull_back >> l & 1u)))
+      continue;
     t_max = t;
     best = int(l);
     p[0] = q[0], p[1] = q[1], p[2] = q[2];
@@ -310,7 +377,7 @@ int closest_in_group(const WatertightGroups& groups, const TriangleGroup4& group
 }
 
 // Embree calls these once per group that a ray's traversal reaches.
-template <bool Moving>
+template <bool Moving, bool Cull>
 void watertight_intersect(const RTCIntersectFunctionNArguments* args) {
   const WatertightGroups& groups = *static_cast<const WatertightGroups*>(args->geometryUserPtr);
   const TriangleGroup4& group = groups.groups[args->primID];
@@ -324,7 +391,7 @@ void watertight_intersect(const RTCIntersectFunctionNArguments* args) {
     const RayShear& shear = lane_shear(args->context, i, direction, scratch);
     float t, u, v;
     Vec3 p[3];
-    const int lane = closest_in_group<Moving>(groups, group, ray_origin(ray, args->N, i), shear,
+    const int lane = closest_in_group<Moving, Cull>(groups, group, ray_origin(ray, args->N, i), shear,
                                               Moving ? RTCRayN_time(ray, args->N, i) : 0.0f,
                                               RTCRayN_tnear(ray, args->N, i), RTCRayN_tfar(ray, args->N, i), t, u, v, p);
     if (lane < 0) continue;
@@ -341,7 +408,7 @@ void watertight_intersect(const RTCIntersectFunctionNArguments* args) {
   }
 }
 
-template <bool Moving>
+template <bool Moving, bool Cull>
 void watertight_occluded(const RTCOccludedFunctionNArguments* args) {
   const WatertightGroups& groups = *static_cast<const WatertightGroups*>(args->geometryUserPtr);
   const TriangleGroup4& group = groups.groups[args->primID];
@@ -353,45 +420,53 @@ void watertight_occluded(const RTCOccludedFunctionNArguments* args) {
     const RayShear& shear = lane_shear(args->context, i, direction, scratch);
     float t, u, v;
     Vec3 p[3];
-    if (closest_in_group<Moving>(groups, group, ray_origin(ray, args->N, i), shear,
+    if (closest_in_group<Moving, Cull>(groups, group, ray_origin(ray, args->N, i), shear,
                                  Moving ? RTCRayN_time(ray, args->N, i) : 0.0f, RTCRayN_tnear(ray, args->N, i),
                                  RTCRayN_tfar(ray, args->N, i), t, u, v, p) >= 0)
       RTCRayN_tfar(ray, args->N, i) = -INFINITY;
   }
 }
 
-void attach_watertight_mesh(RTCDevice device, RTCScene scene, const TriangleMesh& mesh, unsigned geom_id,
-                            EmbreeGeometryStore& store) {
-  WatertightGroups& groups = store.emplace_back(group_triangles(mesh));
+void attach_watertight_mesh(RTCDevice device, RTCScene scene, const TriangleMesh& mesh, const MeshCulling& culling,
+                            unsigned geom_id, EmbreeGeometryStore& store) {
+  WatertightGroups& groups = store.watertight.emplace_back(group_triangles(mesh, culling));
   RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
   rtcSetGeometryUserPrimitiveCount(geom, unsigned(groups.groups.size()));
   const bool moving = !mesh.positions_end.empty();
   if (moving) rtcSetGeometryTimeStepCount(geom, 2);
   rtcSetGeometryUserData(geom, &groups);
   rtcSetGeometryBoundsFunction(geom, watertight_bounds, nullptr);
-  rtcSetGeometryIntersectFunction(geom, moving ? watertight_intersect<true> : watertight_intersect<false>);
-  rtcSetGeometryOccludedFunction(geom, moving ? watertight_occluded<true> : watertight_occluded<false>);
+  // Meshes without culled triangles keep the callbacks that test for none.
+  if (culling.any) {
+    rtcSetGeometryIntersectFunction(geom, moving ? watertight_intersect<true, true> : watertight_intersect<false, true>);
+    rtcSetGeometryOccludedFunction(geom, moving ? watertight_occluded<true, true> : watertight_occluded<false, true>);
+  } else {
+    rtcSetGeometryIntersectFunction(geom,
+                                    moving ? watertight_intersect<true, false> : watertight_intersect<false, false>);
+    rtcSetGeometryOccludedFunction(geom, moving ? watertight_occluded<true, false> : watertight_occluded<false, false>);
+  }
   rtcCommitGeometry(geom);
   rtcAttachGeometryByID(scene, geom, geom_id);
   rtcReleaseGeometry(geom);
   throw_on_embree_error(device, "attaching a watertight triangle mesh");
 }
 
-void attach_mesh(RTCDevice device, RTCScene scene, const TriangleMesh& mesh, unsigned geom_id,
-                 const EmbreeOptions& options, EmbreeGeometryStore& store) {
+void attach_mesh(RTCDevice device, RTCScene scene, const TriangleMesh& mesh, const std::vector<Material>& materials,
+                 unsigned geom_id, const EmbreeOptions& options, EmbreeGeometryStore& store) {
+  const MeshCulling culling = mesh_culling(mesh, materials);
   if (options.watertight_triangles)
-    attach_watertight_mesh(device, scene, mesh, geom_id, store);
+    attach_watertight_mesh(device, scene, mesh, culling, geom_id, store);
   else
-    attach_triangle_mesh(device, scene, mesh, geom_id);
+    attach_triangle_mesh(device, scene, mesh, culling, geom_id, store);
 }
 
 
 // An instanced mesh's own scene, which every instance of it refers to: its BVH is built
 // once, however many times the mesh is placed. The mesh is geometry 0 there.
-RTCScene build_prototype_scene(RTCDevice device, const TriangleMesh& mesh, const EmbreeOptions& options,
-                               size_t scene_triangles, EmbreeGeometryStore& store) {
+RTCScene build_prototype_scene(RTCDevice device, const TriangleMesh& mesh, const std::vector<Material>& materials,
+                               const EmbreeOptions& options, size_t scene_triangles, EmbreeGeometryStore& store) {
   RTCScene handle = new_embree_scene(device, options, scene_triangles);
-  attach_mesh(device, handle, mesh, 0, options, store);
+  attach_mesh(device, handle, mesh, materials, 0, options, store);
   rtcCommitScene(handle);
   throw_on_embree_error(device, "building an instanced mesh's BVH");
   return handle;
@@ -413,7 +488,8 @@ EmbreeOptions::BuildQuality choose_build_quality(EmbreeOptions::BuildQuality cho
 
 int64_t geometry_store_bytes(const EmbreeGeometryStore& store) {
   int64_t bytes = 0;
-  for (const WatertightGroups& g : store) bytes += int64_t(g.groups.capacity() * sizeof(TriangleGroup4));
+  for (const WatertightGroups& g : store.watertight) bytes += int64_t(g.groups.capacity() * sizeof(TriangleGroup4));
+  for (const CulledTriangles& c : store.culled) bytes += int64_t(c.culled.capacity());
   return bytes;
 }
 
@@ -447,7 +523,7 @@ RTCScene build_embree_scene(RTCDevice device, const Scene& scene, const EmbreeOp
   for (unsigned id = 0; id < table.size(); ++id) {
     switch (table[id].kind) {
       case GeometryKind::Triangles:
-        attach_mesh(device, handle, scene.meshes[table[id].index], id, options, store);
+        attach_mesh(device, handle, scene.meshes[table[id].index], scene.materials, id, options, store);
         break;
       case GeometryKind::Spheres:
         attach_user_geometry(device, handle, scene.spheres, id);
@@ -458,7 +534,9 @@ RTCScene build_embree_scene(RTCDevice device, const Scene& scene, const EmbreeOp
       case GeometryKind::Instance: {
         const MeshInstance& instance = scene.instances[table[id].index];
         RTCScene& prototype = prototypes[instance.mesh];
-        if (!prototype) prototype = build_prototype_scene(device, scene.meshes[instance.mesh], options, triangles, store);
+        if (!prototype)
+          prototype =
+              build_prototype_scene(device, scene.meshes[instance.mesh], scene.materials, options, triangles, store);
         RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
         rtcSetGeometryInstancedScene(geom, prototype);
         rtcSetGeometryTimeStepCount(geom, 1);

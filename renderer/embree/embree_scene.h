@@ -27,6 +27,7 @@ struct alignas(16) TriangleGroup4 {
   float vertex[3][3][4];  // [corner][axis][triangle]; unused triangles are NaN (never hit)
   uint32_t triangle[4];   // the mesh's triangle ids; unused ones repeat the last
   uint32_t count;
+  uint32_t cull_back;     // bit l: triangle l is culled from behind (Material::cull_back_faces)
 };
 
 struct WatertightGroups {
@@ -34,9 +35,19 @@ struct WatertightGroups {
   std::vector<TriangleGroup4> groups;
 };
 
-// What a built Embree scene refers to beside the Scene: the watertight groups. It must
-// outlive the RTCScene; a deque keeps the groups' addresses fixed as it grows.
-using EmbreeGeometryStore = std::deque<WatertightGroups>;
+// Native triangles' culling: which triangles of a mesh the filter functions cull from
+// behind. Empty where every triangle is (one culled material), which spares the lookup.
+struct CulledTriangles {
+  std::vector<uint8_t> culled;  // per triangle
+};
+
+// What a built Embree scene refers to beside the Scene: the watertight groups and the native
+// meshes' culled triangles. It must outlive the RTCScene; deques keep the addresses that
+// Embree holds fixed as they grow.
+struct EmbreeGeometryStore {
+  std::deque<WatertightGroups> watertight;
+  std::deque<CulledTriangles> culled;
+};
 
 // Bytes `store` holds (counted with Embree's in EmbreeBuildStats::bytes).
 int64_t geometry_store_bytes(const EmbreeGeometryStore& store);
@@ -44,7 +55,9 @@ int64_t geometry_store_bytes(const EmbreeGeometryStore& store);
 // Creates, fills and commits an Embree scene on `device`: one triangle geometry per mesh
 // (buffers shared, not copied; or watertight user geometry over them, kept in `store`),
 // user geometries for spheres and cones, with the flags and build quality that `options`
-// asks for. Throws std::runtime_error on an Embree error.
+// asks for. Meshes with culled triangles (Material::cull_back_faces) reject hits on their
+// backs inside the traversal: the watertight test skips them, native triangles get filter
+// functions; the other meshes pay nothing. Throws std::runtime_error on an Embree error.
 RTCScene build_embree_scene(RTCDevice device, const Scene& scene, const EmbreeOptions& options,
                             EmbreeGeometryStore& store);
 

@@ -1,20 +1,23 @@
 #include "renderer/naive/naive_intersector.h"
 
 #include <cmath>
+#include <vector>
 
 #include "renderer/shapes.h"
 
 namespace durer {
 
 bool intersect_triangle_moller_trumbore(const Vec3& origin, const Vec3& direction, const Vec3& p0, const Vec3& p1,
-                                        const Vec3& p2, float t_min, float t_max, float& t, float& u, float& v) {
+                                        const Vec3& p2, float t_min, float t_max, float& t, float& u, float& v,
+                                        bool cull_back) {
   const Vec3 e1 = p1 - p0, e2 = p2 - p0;
-  // Cramer's rule on  O + t D = p0 + u e1 + v e2, with the determinant as a triple product.
+  // Cramer's rule on  O + t D = p0 + u e1 + v e2, with the determinant as a triple product:
+  // det = e1 · (D × e2) = −D · (e1 × e2), negative where the ray meets the back.
   const Vec3 pvec = cross(direction, e2);
   const float det = dot(e1, pvec);
   // Only an exact zero is parallel: the paper's absolute epsilon on det would depend on the
   // scene's scale (det grows with |D| |e|^2). A near-zero det gives huge u or v, rejected below.
-  if (det == 0) return false;
+  if (det == 0 || (cull_back && det < 0)) return false;
   const float inv_det = 1.0f / det;
   const Vec3 tvec = origin - p0;
   const float bu = dot(tvec, pvec) * inv_det;
@@ -98,7 +101,9 @@ namespace {
 
 class NaiveIntersector final : public Intersector {
  public:
-  NaiveIntersector(const Scene& scene, const NaiveOptions& options) : scene_(scene), options_(options) {}
+  NaiveIntersector(const Scene& scene, const NaiveOptions& options) : scene_(scene), options_(options) {
+    for (const Material& m : scene.materials) culled_.push_back(m.cull_back_faces);
+  }
 
   bool intersect(const Ray& ray, Hit& hit) const override {
     RawHit raw;
@@ -116,9 +121,12 @@ class NaiveIntersector final : public Intersector {
 
  private:
   // The closest hit among the triangles of `mesh` in (t_min, t_max), shrinking t_max to it.
+  // Culled triangles are not hit from behind; for an instance, `o` and `d` are in the mesh's
+  // own space, where the winding defines the front however the instance mirrors it (glTF's
+  // reversed winding under a negative determinant).
   template <bool any_hit>
-  static bool mesh_hit(const TriangleMesh& mesh, uint32_t id, const Vec3& o, const Vec3& d, float t_min, float& t_max,
-                       RawHit& raw, bool& found, float time = 0.0f) {
+  bool mesh_hit(const TriangleMesh& mesh, uint32_t id, const Vec3& o, const Vec3& d, float t_min, float& t_max,
+                RawHit& raw, bool& found, float time = 0.0f) const {
     bool hit = false;
     const size_t count = mesh.triangle_count();
     const bool moving = !mesh.positions_end.empty();
@@ -128,7 +136,9 @@ class NaiveIntersector final : public Intersector {
       Vec3 p[3] = {mesh.positions[idx[0]], mesh.positions[idx[1]], mesh.positions[idx[2]]};
       if (moving)
         for (int k = 0; k < 3; ++k) p[k] = p[k] * (1 - time) + mesh.positions_end[idx[k]] * time;
-      if (!intersect_triangle_moller_trumbore(o, d, p[0], p[1], p[2], t_min, t_max, t, u, v)) continue;
+      const uint32_t material = mesh.material_of(i);
+      const bool cull = material < culled_.size() && culled_[material];
+      if (!intersect_triangle_moller_trumbore(o, d, p[0], p[1], p[2], t_min, t_max, t, u, v, cull)) continue;
       hit = found = true;
       if (any_hit) return true;
       raw = {t, u, v, {id, uint32_t(i)}};
@@ -191,6 +201,7 @@ class NaiveIntersector final : public Intersector {
 
   const Scene& scene_;
   NaiveOptions options_;
+  std::vector<bool> culled_;  // per material: Material::cull_back_faces
 };
 
 }  // namespace

@@ -21,11 +21,13 @@ struct NaiveOptions {
 // scene must outlive the intersector.
 std::unique_ptr<Intersector> make_naive_intersector(const Scene& scene, const NaiveOptions& options = {});
 
-// Möller and Trumbore, "Fast, Minimum Storage Ray/Triangle Intersection", JGT 2(1), 1997,
-// without back-face culling. On a hit in (t_min, t_max) sets t and the barycentrics (u, v)
-// of p1 and p2, Embree's convention: p = (1 - u - v) p0 + u p1 + v p2. Edges count as inside.
+// Möller and Trumbore, "Fast, Minimum Storage Ray/Triangle Intersection", JGT 2(1), 1997.
+// On a hit in (t_min, t_max) sets t and the barycentrics (u, v) of p1 and p2, Embree's
+// convention: p = (1 - u - v) p0 + u p1 + v p2. Edges count as inside. `cull_back` rejects
+// hits on the back, where the ray runs along the winding normal cross(p1 − p0, p2 − p0).
 bool intersect_triangle_moller_trumbore(const Vec3& origin, const Vec3& direction, const Vec3& p0, const Vec3& p1,
-                                        const Vec3& p2, float t_min, float t_max, float& t, float& u, float& v);
+                                        const Vec3& p2, float t_min, float t_max, float& t, float& u, float& v,
+                                        bool cull_back = false);
 
 // The geometric ray/sphere test as it is taught (Haines, "Essential Ray Tracing Algorithms",
 // in Glassner (ed.), An Introduction to Ray Tracing, 1989, §2.2): project the centre onto
