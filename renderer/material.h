@@ -138,7 +138,8 @@ struct Material {
   std::shared_ptr<const Texture> normal_texture;
   float normal_scale = 1.0f;
   // glTF doubleSided: false culls the back faces (as the triangle's winding defines the
-  // front) for every ray, camera, indirect and shadow alike.
+  // front) for every ray, camera, indirect and shadow alike. The intersector backends
+  // reject those hits themselves, so culling alone opens no holes.
   bool cull_back_faces = false;
   // Whether vertex colours (glTF COLOR_0) multiply the base colour and alpha.
   bool uses_vertex_color = false;
@@ -155,15 +156,15 @@ struct Material {
     return color_texture || metallic_roughness_texture || transmission_texture || emission_texture ||
            uses_vertex_color || layers.textured();
   }
-  // Whether some rays go on through the surface: holes cut by alpha, or culled back faces.
-  bool has_holes() const { return alpha_mode != AlphaMode::Opaque || cull_back_faces; }
+  // Whether some rays go on through the surface where they hit it: holes cut by alpha.
+  bool has_holes() const { return alpha_mode != AlphaMode::Opaque; }
 
   // The material at a surface point: textures and vertex colour applied, without name or
   // textures.
   Material at(const SurfaceAttributes& a) const;
   Material at(float s, float t) const { return at(SurfaceAttributes::at(s, t)); }
-  // The fraction of rays this surface stops at a point (alpha only; culling is the hit's
-  // business): 1 when opaque.
+  // The fraction of rays this surface stops at a point (alpha only; culled backs are never
+  // hit): 1 when opaque.
   float coverage(const SurfaceAttributes& a) const;
   float coverage(float s, float t) const { return coverage(SurfaceAttributes::at(s, t)); }
 };

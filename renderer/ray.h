@@ -46,9 +46,6 @@ struct Hit {
   // the normal map's tangent space is built on; zero elsewhere.
   Vec3 shading_tangent{0, 0, 0};
   float bitangent_sign = 1;
-  // Whether the ray arrived at the back of the triangle as its winding defines the front
-  // (glTF: counter-clockwise), before the geometric normal is turned to the vertex normals.
-  bool back_face = false;
   PrimitiveRef primitive;
   uint32_t material = 0;
 };

@@ -208,9 +208,6 @@ void triangle_surface(const TriangleMesh& mesh, uint32_t triangle, float u, floa
   }
   const float len = length(ng);
   ng = len > 0 ? ng / len : Vec3(0, 0, 1);
-  // The winding's front (glTF §3.7.2.1; a mirroring instance's inverse transpose turns it, as
-  // the specification's reversed winding under a negative determinant asks).
-  hit.back_face = dot(ray.direction, ng) > 0;
   hit.offset_scale = kRelativeOffset * magnitude;
   hit.material = mesh.material_of(triangle);
   const auto interpolate_uv = [&](const std::vector<float>& uvs, int set) {

@@ -58,16 +58,12 @@ inline const Material& material_at_hit(const Material& stored, const Hit& hit, s
 // surface counts as solid, which bounds the recursion.
 inline constexpr int kMaxHolePasses = 256;
 
-// Whether a ray that hit a surface with holes goes on through it: always at a culled back
-// face and where an alpha mask is open, with probability 1 − alpha where the surface blends
-// (so the estimate stays unbiased), never where it is opaque.
-// Culling follows the ray for every kind of ray, camera, indirect and shadow alike: a
-// single-sided surface lets light through from its front to its back and stops it the other
-// way, one rule that next-event estimation and BSDF sampling share (MIS needs both to see the
-// same scene). So such a surface still shadows what lies in front of it from lights behind it.
+// Whether a ray that hit a surface with holes goes on through it: always where an alpha mask
+// is open, with probability 1 − alpha where the surface blends (so the estimate stays
+// unbiased), never where it is opaque. Culled back faces are none of this: the intersector
+// never reports them (Material::cull_back_faces).
 inline bool passes_through_hole(const Material& m, const Hit& hit, Pcg32& rng) {
   if (!m.has_holes()) return false;
-  if (m.cull_back_faces && hit.back_face) return true;
   const float c = m.coverage(hit.attributes);
   if (c >= 1.0f) return false;
   return c <= 0.0f || rng.next_float() >= c;

@@ -421,6 +421,64 @@ TEST(GltfCulling, ASingleSidedFaceSeenFromBehindIsCulledForEveryIntegrator) {
   }
 }
 
+// Passes every query on to `backend`, counting the queries and the any-hit rays found blocked.
+class CountingIntersector final : public durer::Intersector {
+ public:
+  explicit CountingIntersector(const durer::Intersector& backend) : backend_(backend) {}
+  bool intersect(const durer::Ray& ray, durer::Hit& hit) const override {
+    ++closest;
+    return backend_.intersect(ray, hit);
+  }
+  bool occluded(const durer::Ray& ray) const override {
+    ++any_hit;
+    return backend_.occluded(ray);
+  }
+  void occluded_packet(const durer::Ray* rays, int count, bool* blocked) const override {
+    backend_.occluded_packet(rays, count, blocked);
+    for (int i = 0; i < count; ++i) packet_blocked += blocked[i];
+    packet_rays += count;
+  }
+  std::string name() const override { return backend_.name(); }
+  mutable int closest = 0, any_hit = 0, packet_rays = 0, packet_blocked = 0;
+
+ private:
+  const durer::Intersector& backend_;
+};
+
+// Culling is the intersector's business, so a single-sided opaque material has no holes and
+// shadow rays past it are any-hit queries; alpha still cuts holes in a single-sided one.
+TEST(GltfCulling, ASingleSidedOpaqueMaterialHasNoHolesAndShadowRaysAskForAnyHit) {
+  const fs::path dir = durer::testing::temporary_folder("culling-holes");
+  Scene scene = culling_scene(dir, false);
+  ASSERT_TRUE(scene.materials[1].cull_back_faces);
+  EXPECT_FALSE(scene.materials[1].has_holes());
+  durer::Material masked = scene.materials[1];
+  masked.alpha_mode = durer::AlphaMode::Mask;
+  EXPECT_TRUE(masked.has_holes());
+  // A point light on the camera's side: the red quad shadows the green one behind it from it,
+  // though the camera sees through its back. Whitted traces the light's shadow rays in
+  // packets, the path tracer one by one with occluded(): neither needs a closest hit.
+  scene.point_lights.push_back({{0, 0, 3}, Rgb(1.0f)});
+  scene.finalize();
+  durer::TracingThreads threads(1);
+  const auto embree = durer::make_embree_intersector(scene);
+  {
+    CountingIntersector counting(*embree);
+    durer::WhittedIntegrator whitted(scene, counting, durer::WhittedOptions::from(scene.settings));
+    durer::RenderStats stats;
+    durer::render_image(scene, counting, whitted, scene.settings, stats);
+    EXPECT_GT(counting.packet_rays, 0);
+    EXPECT_EQ(counting.packet_blocked, counting.packet_rays) << "every shadow ray meets the red quad's front";
+  }
+  {
+    CountingIntersector counting(*embree);
+    durer::PathIntegrator path(scene, counting, durer::PathOptions::from(scene.settings));
+    durer::RenderStats stats;
+    durer::render_image(scene, counting, path, scene.settings, stats);
+    EXPECT_GT(counting.any_hit, 0);
+  }
+}
+
 TEST(GltfEmissiveTexture, BlackTexelsAreNoLightAndTheLitPartMatchesLambertsFormula) {
   // A 2 × 1 quad of four triangles under an emissive texture white on its left half, black on
   // its right, facing down at height 1 over a point of a diffuse floor. The light keeps only
