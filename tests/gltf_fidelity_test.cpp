@@ -8,7 +8,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <draco/compression/encode.h>
@@ -19,6 +21,7 @@
 #include "io/mikktspace.h"
 #include "io/scene_error.h"
 #include "renderer/embree/embree_intersector.h"
+#include "renderer/naive/naive_intersector.h"
 #include "renderer/sample_loop.h"
 #include "renderer/threading.h"
 #include "shading/light_sampling.h"
@@ -381,6 +384,18 @@ Scene culling_scene(const fs::path& dir, bool double_sided) {
   return scene;
 }
 
+// The three triangle tests that cull: Embree's backend with durer's watertight triangles and
+// with its own, and the naive backend.
+std::vector<std::pair<std::string, std::unique_ptr<durer::Intersector>>> every_backend(const Scene& scene) {
+  std::vector<std::pair<std::string, std::unique_ptr<durer::Intersector>>> backends;
+  backends.emplace_back("embree", durer::make_embree_intersector(scene));
+  durer::EmbreeOptions native;
+  native.watertight_triangles = false;
+  backends.emplace_back("embree (native triangles)", durer::make_embree_intersector(scene, native));
+  backends.emplace_back("naive", durer::make_naive_intersector(scene));
+  return backends;
+}
+
 TEST(GltfCulling, ASingleSidedFaceSeenFromBehindIsCulledForEveryIntegrator) {
   const fs::path dir = durer::testing::temporary_folder("culling");
   for (const bool double_sided : {false, true}) {
@@ -388,19 +403,79 @@ TEST(GltfCulling, ASingleSidedFaceSeenFromBehindIsCulledForEveryIntegrator) {
     const Scene scene = culling_scene(dir, double_sided);
     EXPECT_EQ(scene.materials[1].cull_back_faces, !double_sided);
     durer::TracingThreads threads(1);
-    const auto intersector = durer::make_embree_intersector(scene);
-    durer::WhittedIntegrator whitted(scene, *intersector, durer::WhittedOptions::from(scene.settings));
-    durer::PathIntegrator path(scene, *intersector, durer::PathOptions::from(scene.settings));
-    for (const durer::Integrator* integrator : {static_cast<const durer::Integrator*>(&whitted),
-                                                static_cast<const durer::Integrator*>(&path)}) {
-      durer::RenderStats stats;
-      const durer::Film film = durer::render_image(scene, *intersector, *integrator, scene.settings, stats);
-      // Culled: the green quad behind shows. Double-sided: the red quad's back, which emits
-      // too (glTF: a double-sided emitter emits from both sides).
-      // (A black glTF base still has its 4% specular layer, which reflects a little.)
-      const Rgb p = film.at(2, 2), expected = double_sided ? Rgb(1, 0, 0) : Rgb(0, 1, 0);
-      for (int k = 0; k < 3; ++k) EXPECT_NEAR(p[k], expected[k], 1e-3) << k;
+    for (const auto& [name, intersector] : every_backend(scene)) {
+      SCOPED_TRACE(name);
+      durer::WhittedIntegrator whitted(scene, *intersector, durer::WhittedOptions::from(scene.settings));
+      durer::PathIntegrator path(scene, *intersector, durer::PathOptions::from(scene.settings));
+      for (const durer::Integrator* integrator : {static_cast<const durer::Integrator*>(&whitted),
+                                                  static_cast<const durer::Integrator*>(&path)}) {
+        durer::RenderStats stats;
+        const durer::Film film = durer::render_image(scene, *intersector, *integrator, scene.settings, stats);
+        // Culled: the green quad behind shows. Double-sided: the red quad's back, which emits
+        // too (glTF: a double-sided emitter emits from both sides).
+        // (A black glTF base still has its 4% specular layer, which reflects a little.)
+        const Rgb p = film.at(2, 2), expected = double_sided ? Rgb(1, 0, 0) : Rgb(0, 1, 0);
+        for (int k = 0; k < 3; ++k) EXPECT_NEAR(p[k], expected[k], 1e-3) << k;
+      }
     }
+  }
+}
+
+// Passes every query on to `backend`, counting the queries and the any-hit rays found blocked.
+class CountingIntersector final : public durer::Intersector {
+ public:
+  explicit CountingIntersector(const durer::Intersector& backend) : backend_(backend) {}
+  bool intersect(const durer::Ray& ray, durer::Hit& hit) const override {
+    ++closest;
+    return backend_.intersect(ray, hit);
+  }
+  bool occluded(const durer::Ray& ray) const override {
+    ++any_hit;
+    return backend_.occluded(ray);
+  }
+  void occluded_packet(const durer::Ray* rays, int count, bool* blocked) const override {
+    backend_.occluded_packet(rays, count, blocked);
+    for (int i = 0; i < count; ++i) packet_blocked += blocked[i];
+    packet_rays += count;
+  }
+  std::string name() const override { return backend_.name(); }
+  mutable int closest = 0, any_hit = 0, packet_rays = 0, packet_blocked = 0;
+
+ private:
+  const durer::Intersector& backend_;
+};
+
+// Culling is the intersector's business, so a single-sided opaque material has no holes and
+// shadow rays past it are any-hit queries; alpha still cuts holes in a single-sided one.
+TEST(GltfCulling, ASingleSidedOpaqueMaterialHasNoHolesAndShadowRaysAskForAnyHit) {
+  const fs::path dir = durer::testing::temporary_folder("culling-holes");
+  Scene scene = culling_scene(dir, false);
+  ASSERT_TRUE(scene.materials[1].cull_back_faces);
+  EXPECT_FALSE(scene.materials[1].has_holes());
+  durer::Material masked = scene.materials[1];
+  masked.alpha_mode = durer::AlphaMode::Mask;
+  EXPECT_TRUE(masked.has_holes());
+  // A point light on the camera's side: the red quad shadows the green one behind it from it,
+  // though the camera sees through its back. Whitted traces the light's shadow rays in
+  // packets, the path tracer one by one with occluded(): neither needs a closest hit.
+  scene.point_lights.push_back({{0, 0, 3}, Rgb(1.0f)});
+  scene.finalize();
+  durer::TracingThreads threads(1);
+  const auto embree = durer::make_embree_intersector(scene);
+  {
+    CountingIntersector counting(*embree);
+    durer::WhittedIntegrator whitted(scene, counting, durer::WhittedOptions::from(scene.settings));
+    durer::RenderStats stats;
+    durer::render_image(scene, counting, whitted, scene.settings, stats);
+    EXPECT_GT(counting.packet_rays, 0);
+    EXPECT_EQ(counting.packet_blocked, counting.packet_rays) << "every shadow ray meets the red quad's front";
+  }
+  {
+    CountingIntersector counting(*embree);
+    durer::PathIntegrator path(scene, counting, durer::PathOptions::from(scene.settings));
+    durer::RenderStats stats;
+    durer::render_image(scene, counting, path, scene.settings, stats);
+    EXPECT_GT(counting.any_hit, 0);
   }
 }
 
