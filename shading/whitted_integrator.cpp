@@ -375,6 +375,9 @@ Rgb WhittedDirectLighting::area_lighting(const Hit& hit, const Material& m, cons
 // direction).
 template <typename Lanes>
 struct BasicWhittedIntegrator<Lanes>::PendingRay {
+  // Not value-initialised: emplace_back() would zero the whole record first (a rep stos per
+  // spawned ray, 10% of a glossy scene's shading time), then set the members below anyway.
+  PendingRay() {}
   Ray ray;          // a lobe sample: its time only, until drawn
   Spectrum weight;  // the weight of this ray's radiance in the pixel
   MediumStack media;
