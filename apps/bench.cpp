@@ -62,7 +62,8 @@ struct BenchOptions {
 
   EmbreeOptions embree_options() const {
     EmbreeOptions options;
-    options.watertight_triangles = triangles == "watertight";
+    if (triangles == "watertight") options.triangles = EmbreeOptions::Triangles::Watertight;
+    if (triangles == "embree") options.triangles = EmbreeOptions::Triangles::Embree;
     return options;
   }
 };
@@ -178,7 +179,7 @@ std::unique_ptr<Intersector> measure_embree(const Scene& scene, const RenderSett
   std::vector<double> builds, build_cpu, bare, bare_cpu;
   std::unique_ptr<Intersector> intersector;
   // Embree's own triangles on a mesh-only scene: a bare build can be paired with each of ours.
-  const bool pair_bare = !opt.embree_options().watertight_triangles && scene.spheres.empty() &&
+  const bool pair_bare = !any_watertight_mesh(scene, opt.embree_options().triangles) && scene.spheres.empty() &&
                          scene.cones.empty() && scene.instances.empty() && !scene.has_motion();
   for (int i = 0; i < 3; ++i) {
     intersector.reset();
@@ -904,8 +905,9 @@ int main(int argc, char** argv) {
   app.add_option("--triangles", opt.triangles,
                  "Triangle test in the renderer and the bare replay, as durer's --triangles: embree (default "
                  "here: Embree's own robust triangles, the Embree the naive backend is compared with) or "
-                 "watertight (durer's default: its watertight test in Embree's traversal)")
-      ->check(CLI::IsMember(std::vector<std::string>{"watertight", "embree"}));
+                 "watertight (its watertight test in Embree's traversal, durer's choice for meshes that bound a "
+                 "medium) or auto (durer's default: watertight only for those)")
+      ->check(CLI::IsMember(std::vector<std::string>{"watertight", "embree", "auto"}));
   app.add_option("--memory-probe", memory_probe, "(internal) render the sphereflake at this level, print JSON")
       ->group("");
   CLI11_PARSE(app, argc, argv);

@@ -97,14 +97,15 @@ struct SettingOverrides {
                    "beyond), low, medium or high")
         ->check(CLI::IsMember(std::vector<std::string>{"auto", "low", "medium", "high"}));
     app.add_option("--triangles", accel.triangles,
-                   "Embree backend's triangle test: watertight (default: durer's watertight test of Woop et al. "
-                   "2013, four triangles at a time, in Embree's BVH; no ray passes between triangles, even "
-                   "exactly at a shared vertex) or embree (Embree's own robust triangles: about 1.5-2.7x faster "
-                   "per ray, but about 1 in 3,000 rays aimed exactly at a vertex passes through; docs/stability.md)")
-        ->check(CLI::IsMember(std::vector<std::string>{"watertight", "embree"}));
+                   "Embree backend's triangle test: auto (default: watertight for meshes that bound a medium, "
+                   "closed glass and liquids, where a ray slipping through would carry the wrong medium; embree "
+                   "elsewhere), watertight (durer's watertight test of Woop et al. 2013 for every mesh, four "
+                   "triangles at a time, in Embree's BVH; no ray passes between triangles, even exactly at a "
+                   "shared vertex) or embree (Embree's own robust triangles for every mesh: about 2x faster per "
+                   "ray, but about 1 in 3,000 rays aimed exactly at a vertex passes through; docs/stability.md)")
+        ->check(CLI::IsMember(std::vector<std::string>{"auto", "watertight", "embree"}));
     app.add_flag_callback(
-        "--watertight", [this] { accel.triangles = "watertight"; },
-        "Same as --triangles watertight, the default");
+        "--watertight", [this] { accel.triangles = "watertight"; }, "Same as --triangles watertight");
     app.add_option("--integrator", integrator,
                    "How light is transported: whitted (default: Whitted recursion with the distribution effects: "
                    "area lights, glossy, depth of field, motion blur, dispersion) or path (path tracing: "

@@ -43,7 +43,8 @@ std::unique_ptr<Intersector> make_backend(const Scene& scene, const BackendChoic
   if (choice.bvh_quality == "low") options.build_quality = EmbreeOptions::BuildQuality::Low;
   if (choice.bvh_quality == "medium") options.build_quality = EmbreeOptions::BuildQuality::Medium;
   if (choice.bvh_quality == "high") options.build_quality = EmbreeOptions::BuildQuality::High;
-  options.watertight_triangles = choice.triangles == "watertight";
+  if (choice.triangles == "watertight") options.triangles = EmbreeOptions::Triangles::Watertight;
+  if (choice.triangles == "embree") options.triangles = EmbreeOptions::Triangles::Embree;
   options.build_stats = choice.build_stats;
   return make_embree_intersector(scene, options);
 }

@@ -28,9 +28,9 @@ struct BackendChoice {
   std::string backend = "embree";  // embree | naive
   std::string sphere_method;       // the naive backend's ray/sphere test; empty: its default
   std::string bvh_compact = "auto", bvh_quality = "auto";  // Embree's, chosen by size on auto
-  // Embree's triangles: "watertight" (durer's watertight test as user geometry) or "embree"
-  // (Embree's own robust triangles).
-  std::string triangles = "watertight";
+  // Embree's triangles: "auto" (watertight where a mesh bounds a medium), "watertight" (durer's
+  // watertight test as user geometry) or "embree" (Embree's own robust triangles).
+  std::string triangles = "auto";
   EmbreeBuildStats* build_stats = nullptr;  // filled in by an Embree build when set
 };
 

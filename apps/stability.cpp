@@ -209,10 +209,12 @@ void run_watertightness(const StudyOptions& opt) {
     const Scene scene = mesh_scene(nm.mesh);
     EmbreeOptions fast, robust;  // Embree's own triangles, without and with RTC_SCENE_FLAG_ROBUST
     fast.robust = false;
-    fast.watertight_triangles = robust.watertight_triangles = false;
+    fast.triangles = robust.triangles = EmbreeOptions::Triangles::Embree;
+    EmbreeOptions watertight;
+    watertight.triangles = EmbreeOptions::Triangles::Watertight;
     const auto embree_default = make_embree_intersector(scene, fast);
     const auto embree_robust = make_embree_intersector(scene, robust);
-    const auto embree_watertight = make_embree_intersector(scene);  // durer's default
+    const auto embree_watertight = make_embree_intersector(scene, watertight);
     const std::string mesh_label = fmt::format("{}, {} triangles", nm.name, nm.mesh.triangle_count());
     std::vector<LeakCount> totals(std::size(methods));
     for (const auto& [side, target] : categories) {

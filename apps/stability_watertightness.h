@@ -265,7 +265,7 @@ inline const char* watertight_method_name(WatertightMethod m) {
     case WatertightMethod::EmbreeRobust:
       return "Embree robust (--triangles embree)";
     case WatertightMethod::EmbreeWatertight:
-      return "Embree + watertight triangles (durer's default)";
+      return "Embree + watertight triangles (durer's default for meshes that bound a medium)";
   }
   return "?";
 }

@@ -131,9 +131,11 @@ struct Backend {
 
 std::vector<Backend> every_backend(const Scene& scene) {
   std::vector<Backend> backends;
-  backends.push_back({"embree (watertight)", make_embree_intersector(scene)});
+  EmbreeOptions watertight;
+  watertight.triangles = EmbreeOptions::Triangles::Watertight;
+  backends.push_back({"embree (watertight)", make_embree_intersector(scene, watertight)});
   EmbreeOptions native;
-  native.watertight_triangles = false;
+  native.triangles = EmbreeOptions::Triangles::Embree;
   backends.push_back({"embree (native)", make_embree_intersector(scene, native)});
   backends.push_back({"naive", make_naive_intersector(scene)});
   return backends;

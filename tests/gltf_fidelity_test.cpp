@@ -388,9 +388,11 @@ Scene culling_scene(const fs::path& dir, bool double_sided) {
 // with its own, and the naive backend.
 std::vector<std::pair<std::string, std::unique_ptr<durer::Intersector>>> every_backend(const Scene& scene) {
   std::vector<std::pair<std::string, std::unique_ptr<durer::Intersector>>> backends;
-  backends.emplace_back("embree", durer::make_embree_intersector(scene));
+  durer::EmbreeOptions watertight;
+  watertight.triangles = durer::EmbreeOptions::Triangles::Watertight;
+  backends.emplace_back("embree", durer::make_embree_intersector(scene, watertight));
   durer::EmbreeOptions native;
-  native.watertight_triangles = false;
+  native.triangles = durer::EmbreeOptions::Triangles::Embree;
   backends.emplace_back("embree (native triangles)", durer::make_embree_intersector(scene, native));
   backends.emplace_back("naive", durer::make_naive_intersector(scene));
   return backends;

@@ -197,7 +197,7 @@ TEST(EmbreeIntersector, occluded_packet_agrees_with_occluded_ray_by_ray) {
   const std::vector<Ray> rays = random_rays(14, 16000);
   for (const bool watertight : {true, false}) {
     EmbreeOptions options;
-    options.watertight_triangles = watertight;
+    options.triangles = watertight ? EmbreeOptions::Triangles::Watertight : EmbreeOptions::Triangles::Embree;
     const auto embree = make_embree_intersector(scene, options);
     int blocked = 0, disagree = 0;
     for (size_t start = 0; start < rays.size(); start += 13) {  // packets of 13, and a short last one

@@ -108,7 +108,15 @@ TEST(Watertightness, icosphere_is_closed_and_consistently_oriented) {
 // Embree's own triangles with RTC_SCENE_FLAG_ROBUST (`--triangles embree`).
 EmbreeOptions native_robust() {
   EmbreeOptions options;
-  options.watertight_triangles = false;
+  options.triangles = EmbreeOptions::Triangles::Embree;
+  return options;
+}
+
+// durer's watertight test in Embree's traversal (`--triangles watertight`, and the default for
+// meshes that bound a medium).
+EmbreeOptions watertight_test() {
+  EmbreeOptions options;
+  options.triangles = EmbreeOptions::Triangles::Watertight;
   return options;
 }
 
@@ -119,24 +127,55 @@ TEST(Watertightness, embree_robust_lets_no_ray_through_shared_edges) {
   EXPECT_EQ(leaks(m, WatertightMethod::EmbreeRobust, robust.get(), AimTarget::Edge, 50000), 0u);
 }
 
-// durer's default (EmbreeOptions::watertight_triangles): Embree's traversal over durer's
+// The watertight test (EmbreeOptions::Triangles::Watertight): Embree's traversal over durer's
 // watertight test closes the cracks that Embree 3's robust triangles still have exactly at
 // vertices (RenderKit/embree issues #174, #181, #188, #381; durer-stability measures about
 // 1 in 3,000 vertex rays through), from outside and inside. Without the few-ulp padding of
 // the user bounds, the traversal culled about 1 in 8 vertex rays: this fails then.
-TEST(Watertightness, durers_default_lets_no_ray_through_edges_or_vertices) {
+TEST(Watertightness, the_watertight_test_lets_no_ray_through_edges_or_vertices) {
   TracingThreads threads(2);
   const ClosedMesh m;
-  const auto watertight = make_embree_intersector(m.scene);
+  const auto watertight = make_embree_intersector(m.scene, watertight_test());
   EXPECT_EQ(leaks(m, WatertightMethod::EmbreeWatertight, watertight.get(), AimTarget::Edge, 50000), 0u);
   EXPECT_EQ(leaks(m, WatertightMethod::EmbreeWatertight, watertight.get(), AimTarget::Vertex, 50000), 0u);
+}
+
+// --triangles auto, the default: the watertight test where a ray slipping through a mesh
+// would carry the wrong medium (a closed dielectric), Embree's triangles elsewhere.
+TEST(Watertightness, auto_gives_the_watertight_test_to_meshes_that_bound_a_medium_only) {
+  using T = EmbreeOptions::Triangles;
+  Material opaque, glass, thin_glass;
+  glass.transmittance = thin_glass.transmittance = 1;
+  thin_glass.thin_walled = true;
+  const std::vector<Material> materials = {opaque, glass, thin_glass};
+  TriangleMesh mesh = icosphere_mesh(1);
+  for (uint32_t m : {0u, 2u}) {
+    mesh.material = m;
+    EXPECT_FALSE(uses_watertight_test(mesh, materials, T::Auto)) << m;
+    EXPECT_TRUE(uses_watertight_test(mesh, materials, T::Watertight)) << m;
+  }
+  mesh.material = 1;
+  EXPECT_TRUE(uses_watertight_test(mesh, materials, T::Auto));
+  EXPECT_FALSE(uses_watertight_test(mesh, materials, T::Embree));
+  // One glass triangle among opaque ones is enough.
+  mesh.material = 0;
+  mesh.triangle_materials.assign(mesh.triangle_count(), 0);
+  mesh.triangle_materials[7] = 1;
+  EXPECT_TRUE(uses_watertight_test(mesh, materials, T::Auto));
+  // And a closed glass mesh under the default lets no ray through, even at vertices.
+  TracingThreads threads(2);
+  ClosedMesh m;
+  m.scene.materials[0] = glass;
+  m.scene.finalize();
+  const auto by_default = make_embree_intersector(m.scene);
+  EXPECT_EQ(leaks(m, WatertightMethod::EmbreeWatertight, by_default.get(), AimTarget::Vertex, 20000), 0u);
 }
 
 // The watertight mode finds the same hits as Embree's triangles away from edges: the same
 // primitive, t and barycentrics on random rays through the icosphere.
 TEST(Watertightness, watertight_triangles_agree_with_embree_triangles_on_ordinary_rays) {
   const ClosedMesh m;
-  const auto watertight = make_embree_intersector(m.scene);
+  const auto watertight = make_embree_intersector(m.scene, watertight_test());
   const auto robust = make_embree_intersector(m.scene, native_robust());
   Pcg32 rng(5, 9);
   int compared = 0;

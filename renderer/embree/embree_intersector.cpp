@@ -454,7 +454,7 @@ void attach_watertight_mesh(RTCDevice device, RTCScene scene, const TriangleMesh
 void attach_mesh(RTCDevice device, RTCScene scene, const TriangleMesh& mesh, const std::vector<Material>& materials,
                  unsigned geom_id, const EmbreeOptions& options, EmbreeGeometryStore& store) {
   const MeshCulling culling = mesh_culling(mesh, materials);
-  if (options.watertight_triangles)
+  if (uses_watertight_test(mesh, materials, options.triangles))
     attach_watertight_mesh(device, scene, mesh, culling, geom_id, store);
   else
     attach_triangle_mesh(device, scene, mesh, culling, geom_id, store);
@@ -473,6 +473,24 @@ RTCScene build_prototype_scene(RTCDevice device, const TriangleMesh& mesh, const
 }
 
 }  // namespace
+
+bool any_watertight_mesh(const Scene& scene, EmbreeOptions::Triangles choice) {
+  for (const TriangleMesh& mesh : scene.meshes)
+    if (uses_watertight_test(mesh, scene.materials, choice)) return true;
+  return false;
+}
+
+bool uses_watertight_test(const TriangleMesh& mesh, const std::vector<Material>& materials,
+                          EmbreeOptions::Triangles choice) {
+  if (choice != EmbreeOptions::Triangles::Auto) return choice == EmbreeOptions::Triangles::Watertight;
+  const auto bounds_a_medium = [&](uint32_t m) {
+    return m < materials.size() && materials[m].is_dielectric() && !materials[m].thin_walled;
+  };
+  if (mesh.triangle_materials.empty()) return bounds_a_medium(mesh.material);
+  for (size_t t = 0; t < mesh.triangle_count(); ++t)
+    if (bounds_a_medium(mesh.material_of(t))) return true;
+  return false;
+}
 
 bool choose_compact(EmbreeOptions::Compact choice, size_t triangles) {
   if (choice == EmbreeOptions::Compact::Auto) return triangles > 5'000'000;
@@ -580,7 +598,7 @@ namespace {
 class EmbreeIntersector final : public Intersector {
  public:
   EmbreeIntersector(const Scene& scene, const EmbreeOptions& options)
-      : scene_(scene), watertight_(options.watertight_triangles) {
+      : scene_(scene), watertight_(any_watertight_mesh(scene, options.triangles)) {
     device_ = rtcNewDevice(nullptr);
     if (!device_) throw std::runtime_error("Embree: cannot create a device");
     if (options.build_stats) memory_.attach(device_);

@@ -5,12 +5,15 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "renderer/intersector.h"
 
 namespace durer {
 
 class Scene;
+struct TriangleMesh;
+struct Material;
 
 // What building Embree's BVH cost: the time of the build and the bytes Embree itself
 // allocated, as its memory-monitor callback (rtcSetDeviceMemoryMonitorFunction) counts them.
@@ -31,12 +34,19 @@ struct EmbreeOptions {
   enum class BuildQuality : uint8_t { Auto, Low, Medium, High };
   Compact compact = Compact::Auto;
   BuildQuality build_quality = BuildQuality::Auto;
-  // Triangles as Embree user geometry with durer's watertight test (Woop, Benthin and Wald
-  // 2013, renderer/watertight_triangle.h) instead of Embree's own triangles. On by default:
-  // Embree's robust triangles let about one ray in 3,000 aimed at a shared vertex pass
-  // through the mesh, the watertight test none (docs/stability.md). Off
-  // (`--triangles embree`) trades that for Embree's faster native triangle test.
-  bool watertight_triangles = true;
+  // Which triangle test a mesh gets.
+  // - Watertight: durer's test (Woop, Benthin and Wald 2013, renderer/watertight_triangle.h)
+  //   as Embree user geometry; no ray passes between triangles, even exactly at a shared
+  //   vertex.
+  // - Embree: Embree's own robust triangles, about 2x faster per ray, which let about one ray
+  //   in 3,000 aimed exactly at a shared vertex through the mesh (docs/stability.md).
+  // - Auto (the default): the watertight test for meshes that bound a medium (a dielectric
+  //   that is not thin-walled), where a ray slipping through the surface would carry the wrong
+  //   medium, index and absorption for the rest of its path; Embree's triangles elsewhere,
+  //   where such a ray shows at most as one sample seeing what lies behind the surface, as
+  //   Cycles and Mitsuba 3 accept.
+  enum class Triangles : uint8_t { Auto, Watertight, Embree };
+  Triangles triangles = Triangles::Auto;
   EmbreeBuildStats* build_stats = nullptr;  // when set, filled in by the build
 };
 
@@ -46,6 +56,14 @@ struct EmbreeOptions {
 // 20 M; low beyond, where the build time dominates a preview.
 bool choose_compact(EmbreeOptions::Compact choice, size_t triangles);
 EmbreeOptions::BuildQuality choose_build_quality(EmbreeOptions::BuildQuality choice, size_t triangles);
+
+// Whether `mesh` gets durer's watertight triangle test under `choice` (see Triangles).
+bool uses_watertight_test(const TriangleMesh& mesh, const std::vector<Material>& materials,
+                          EmbreeOptions::Triangles choice);
+
+// Whether any of the scene's meshes (instanced ones included) gets the watertight test: rays
+// then carry its per-ray shear.
+bool any_watertight_mesh(const Scene& scene, EmbreeOptions::Triangles choice);
 
 // Builds Embree's BVH over the scene. The scene must outlive the intersector and stay
 // unchanged: its mesh buffers are shared with Embree, not copied.

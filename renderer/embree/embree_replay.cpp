@@ -128,7 +128,7 @@ BareEmbreeReplay replay_with_bare_embree(const Scene& scene, const RecordedRays&
   const auto build_start = std::chrono::steady_clock::now();
   EmbreeGeometryStore store;
   RTCScene handle = build_embree_scene(device, scene, options, store);
-  const bool watertight = options.watertight_triangles;
+  const bool watertight = any_watertight_mesh(scene, options.triangles);
   result.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count();
 
   // The camera rays flattened, for the one-by-one pass, with what their packet found.
