@@ -22,7 +22,7 @@ struct EmbreeBuildStats {
   double build_seconds = 0;
   double cpu_seconds = 0;  // CPU time of all the build's threads (steadier on shared cores)
   int64_t bytes = 0;       // held once the build is done: BVH and primitive data, with the
-                           // watertight mode's triangle groups (40 bytes per triangle)
+                           // watertight mode's triangle groups (44 bytes per triangle: 176 per group of four)
   int64_t peak_bytes = 0;  // most held at any moment during the build
 };
 
