@@ -413,6 +413,8 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
                                           "background", "environment", "materials", "lights", "shapes"};
   for (const auto& [key, value] : root.items()) {
     if (std::find(std::begin(kSections), std::end(kSections), key) != std::end(kSections)) continue;
+    // The schema an editor checks the file against (docs/scene.schema.json): for other tools.
+    if (key == "$schema") continue;
     const size_t at = text.find("\"" + key + "\"");
     spdlog::warn("{}:{}: unknown top-level key '{}' ignored (sections: include_nff, include_gltf, subdivision, "
                  "camera, render, background, environment, materials, lights, shapes)",
@@ -477,6 +479,8 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
   if (root.contains("camera")) {
     const json& c = root.at("camera");
     const Reader r = top.child("camera");
+    // Its keys are read with defaults: a camera that is no object would go unread without a word.
+    if (!c.is_object()) top.fail("camera", "expected an object");
     // The defaults are positions of the file; an included NFF's view is in the scene's frame.
     const bool included_view = root.contains("include_nff");
     scene.camera.from =
@@ -508,6 +512,7 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
   if (root.contains("render")) {
     const json& s = root.at("render");
     const Reader r = top.child("render");
+    if (!s.is_object()) top.fail("render", "expected an object");
     RenderSettings& rs = scene.settings;
     rs.width = r.integer(s, "width", rs.width);
     rs.height = r.integer(s, "height", rs.height);
@@ -516,8 +521,9 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
     rs.min_contribution = r.real(s, "min_contribution", rs.min_contribution);
     rs.seed = uint64_t(r.integer(s, "seed", int(rs.seed)));
     auto choice = [&](const char* key, auto parse, auto& field, const char* allowed) {
+      if (!s.contains(key)) return;
       const std::string name = r.string(s, key, "");
-      if (!name.empty() && !parse(name, field)) r.fail(key, "unknown value '" + name + "' (" + allowed + ")");
+      if (!parse(name, field)) r.fail(key, "unknown value '" + name + "' (" + allowed + ")");
     };
     choice("integrator", parse_integrator, rs.integrator, "whitted, path");
     choice("pixel_sampling", parse_pixel_sampling, rs.pixel_sampling, "uniform, adaptive-contrast, adaptive-variance");
