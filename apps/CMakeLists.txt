@@ -4,7 +4,8 @@ add_library(durer_assembly STATIC render_assembly.cpp scale_out.cpp)
 target_link_libraries(durer_assembly PUBLIC durer_io durer_shading durer_renderer PRIVATE spdlog::spdlog fmt::fmt
   nlohmann_json::nlohmann_json)
 
-add_executable(durer durer.cpp batch.cpp diff_command.cpp merge_command.cpp progress_bar.cpp ray_tree_json.cpp)
+add_executable(durer durer.cpp batch.cpp diff_command.cpp merge_command.cpp progress_bar.cpp ray_tree_json.cpp
+  validate_command.cpp)
 target_link_libraries(durer PRIVATE durer_assembly durer_io durer_shading durer_renderer CLI11::CLI11 nlohmann_json::nlohmann_json
   spdlog::spdlog fmt::fmt)
 

@@ -1,4 +1,4 @@
-// The durer command line: render, trace, spd, diff, batch.
+// The durer command line: render, trace, spd, diff, batch, merge, validate.
 #include <csignal>
 #include <filesystem>
 #include <functional>
@@ -21,6 +21,7 @@
 #include "apps/render_assembly.h"
 #include "apps/ray_tree_json.h"
 #include "apps/scale_out.h"
+#include "apps/validate_command.h"
 #include "io/atomic_file.h"
 #include "io/image_output.h"
 #include "io/scene_error.h"
@@ -533,6 +534,9 @@ int main(int argc, char** argv) {
   DiffCommandArguments diff_arguments;
   CLI::App* diff = add_diff_command(app, diff_arguments);
 
+  ValidateCommandArguments validate_arguments;
+  CLI::App* validate = add_validate_command(app, validate_arguments);
+
   BatchArguments batch_arguments;
   SettingOverrides batch_overrides;
   bool batch_half_float = false;
@@ -556,7 +560,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     // `durer combine --help`: the help of a command that does not exist is an error, not the whole help.
     if (app.get_subcommands().empty() && argc > 1 && std::string(argv[1]).rfind('-', 0) != 0) {
-      fmt::print(stderr, "durer: error: unknown command '{}' (render, batch, merge, trace, spd, diff; see --help)\n", argv[1]);
+      fmt::print(stderr, "durer: error: unknown command '{}' (render, batch, merge, trace, spd, diff, validate; see --help)\n", argv[1]);
       return 2;
     }
     // `durer --help` documents every command's options, not just the command names.
@@ -574,7 +578,7 @@ int main(int argc, char** argv) {
     const bool known_command =
         argc > 1 && !app.get_subcommands([&](const CLI::App* c) { return c->check_name(argv[1]); }).empty();
     if (argc > 1 && std::string(argv[1]).rfind('-', 0) != 0 && !known_command)
-      message = fmt::format("unknown command '{}' (render, batch, merge, trace, spd, diff; see --help)", argv[1]);
+      message = fmt::format("unknown command '{}' (render, batch, merge, trace, spd, diff, validate; see --help)", argv[1]);
     fmt::print(stderr, "durer: error: {}\n", message);
     return 2;
   }
@@ -601,6 +605,13 @@ int main(int argc, char** argv) {
     if (*spd) return run_spd(spd_name, spd_size, spd_output);
     if (*diff) return run_diff_command(diff_arguments);
     if (*merge) return run_merge_command(merge_arguments);
+    if (*validate)
+      return run_validate_command(validate_arguments, [](Scene& scene) {
+        // What run_render checks of a loaded scene when no option overrides it.
+        const SettingOverrides none;
+        none.apply(scene.settings);
+        none.apply_camera(scene.camera);
+      });
   } catch (const UsageError& e) {
     fmt::print(stderr, "durer: error: {}\n", e.what());
     return 2;
