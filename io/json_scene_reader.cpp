@@ -498,10 +498,11 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
     scene.camera.aperture_radius = r.real(c, "aperture_radius", scene.camera.aperture_radius);
     scene.camera.focal_distance = r.real(c, "focal_distance", scene.camera.focal_distance);
     scene.camera.dome_tilt_degrees = r.real(c, "dome_tilt", scene.camera.dome_tilt_degrees);
-    const float max_fov = scene.camera.projection == Projection::Perspective ? 180.0f : 360.0f;
-    if (!(scene.camera.fov_degrees > 0 && scene.camera.fov_degrees <= max_fov) ||
-        (scene.camera.projection == Projection::Perspective && scene.camera.fov_degrees >= 180))
-      r.fail("fov", "out of range for this projection");
+    // The camera's own range (renderer/camera.cpp's camera_error), so that a scene read renders.
+    const float max_fov = scene.camera.projection == Projection::Perspective ? 179.0f : 360.0f;
+    if (!(scene.camera.fov_degrees > 0 && scene.camera.fov_degrees <= max_fov))
+      r.fail("fov", "out of range for this projection ((0, 179] degrees perspective, (0, 360] the others)");
+    if (!(scene.camera.hither >= 0)) r.fail("hither", "must not be negative");
     if (scene.camera.aperture_radius < 0) r.fail("aperture_radius", "must not be negative");
     if (!(scene.camera.focal_distance > 0)) r.fail("focal_distance", "must be positive");
     // A camera without a view direction or an up vector off it gives NaN rays.
