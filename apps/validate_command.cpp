@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "renderer/camera.h"
+
 namespace durer {
 namespace {
 
@@ -18,7 +20,8 @@ CLI::App* add_validate_command(CLI::App& app, ValidateCommandArguments& a) {
       "validate",
       "Check scene files without rendering them: each is read by durer's own reader for its format (NFF, JSON, "
       "glTF, PLY, OBJ) with every check durer render makes before it traces, and gets one line, FILE: ok with its "
-      "counts, or the reader's error naming the file and the key. Exit 0 if all are valid, 1 if any is not.\n"
+      "counts, or the reader's error naming the file and the key. Exit 0 if all are valid, 1 if any is not, 2 "
+      "for a usage error.\n"
       "docs/scene.schema.json describes the JSON format's rules for editors and other tools; durer itself "
       "validates with its reader, not with the schema");
   validate->add_option("scenes", a.scenes, "Scene files: .nff, .json, .gltf/.glb, .ply, .obj")->required();
@@ -50,6 +53,7 @@ int run_validate_command(const ValidateCommandArguments& a, const std::function<
     try {
       Scene scene = load_scene(path, a.load_options);
       render_checks(scene);
+      if (const std::string e = camera_error(scene.camera); !e.empty()) throw std::invalid_argument(e);
       verdict = path + ": ok: " + scene_summary(scene);
     } catch (const std::bad_alloc&) {
       verdict = path + ": out of memory while reading the scene";

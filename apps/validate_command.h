@@ -25,7 +25,8 @@ std::string scene_summary(const Scene& scene);
 
 // Prints "FILE: ok: SUMMARY" or the reader's one-line error (which names the file and the key)
 // for each scene, on standard output. `render_checks` throws what a render would refuse in a
-// scene the readers took (the rules durer render applies to its settings and camera). Returns 0
+// scene the readers took (the rules durer render applies to its settings and camera; the
+// camera's own, camera_error, are checked here too). Returns 0
 // when every scene is valid, 1 otherwise.
 int run_validate_command(const ValidateCommandArguments& arguments,
                          const std::function<void(Scene&)>& render_checks);
