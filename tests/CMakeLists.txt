@@ -47,3 +47,9 @@ endforeach()
 
 target_compile_definitions(batch_kill_resume_test PRIVATE DURER_KILL_SHIM="$<TARGET_FILE:durer_kill_shim>")
 add_dependencies(batch_kill_resume_test durer_kill_shim)
+
+# docs/scene.schema.json against durer's JSON reader, with python3-jsonschema. Debian's
+# interpreter first, which python3-jsonschema (scripts/setup) installs for; the test fails,
+# rather than skips, where the module is missing.
+find_program(DURER_PYTHON3 python3 HINTS /usr/bin REQUIRED)
+add_test(NAME scene_schema COMMAND ${DURER_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scene_schema_test.py)
