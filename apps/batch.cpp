@@ -518,7 +518,7 @@ int run_tasks(std::vector<Task>& tasks, const BatchHooks& hooks, bool resume, Js
     std::unique_ptr<Intersector> intersector;
     std::string load_error;
     try {
-      scene = std::make_unique<Scene>(load_scene(scene_path));
+      scene = std::make_unique<Scene>(load_scene(scene_path, hooks.load_options));
       intersector = hooks.make_intersector ? hooks.make_intersector(*scene) : make_backend(*scene, BackendChoice{});
     } catch (const std::exception& e) {
       load_error = e.what();

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "io/scene_loader.h"
 #include "renderer/intersector.h"
 #include "renderer/render_settings.h"
 #include "renderer/scene.h"
@@ -34,6 +35,8 @@ struct BatchHooks {
   // and the manifest's own: the command line wins, as it does for `durer render`.
   std::function<void(RenderSettings&)> apply_overrides;
   std::function<std::unique_ptr<Intersector>(const Scene&)> make_intersector;
+  // How each scene is loaded (--environment): its effect on an image is in the fingerprint.
+  SceneLoadOptions load_options;
   // Those overrides as text, part of every job's hash (so --resume re-renders after a change).
   std::string overrides_fingerprint;
   std::string version;

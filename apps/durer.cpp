@@ -59,6 +59,8 @@ struct SettingOverrides {
   // Camera.
   std::optional<std::string> projection;
   std::optional<double> fov, aperture, focal_distance, dome_tilt;
+  // The environment of a file without lights (SceneLoadOptions::default_environment).
+  std::optional<std::string> environment;
 
   void add_to(CLI::App& app) {
     app.add_option("--width", width, "Image width in pixels (default: the scene's)");
@@ -181,6 +183,18 @@ struct SettingOverrides {
     app.add_option("--focal-distance", focal_distance, "Distance in focus along the view direction (thin lens)");
     app.add_option("--dome-tilt", dome_tilt, "Dome projection: tilt of the fisheye axis above the view, degrees "
                                              "(default 20)");
+    app.add_option("--environment", environment,
+                   "The environment of a glTF, PLY or OBJ file without lights, beside the three-point light "
+                   "rig that lights it (Whitted lights diffuse surfaces by lights only): studio (default: a "
+                   "procedural studio, bright above and dark below, with a soft box), none (rays that miss see "
+                   "the background colour) or FILE (an equirectangular image, .exr or .hdr), its zenith along "
+                   "the file's up (+Y). A scene with its own lights or environment keeps them")
+        ->check(CLI::Validator(
+            [](std::string& text) {
+              if (text == "studio" || text == "none" || fs::is_regular_file(text)) return std::string();
+              return "expected studio, none or an image file; no such file: " + text;
+            },
+            "studio|none|FILE"));
   }
 
   // The overrides that change an image, in one canonical form (a JSON object, keys sorted):
@@ -217,10 +231,17 @@ struct SettingOverrides {
     put("aperture", aperture);
     put("focal_distance", focal_distance);
     put("dome_tilt", dome_tilt);
+    put("environment", environment);
     if (!crop.empty()) j["crop"] = crop;
     if (adaptive_penumbra) j["adaptive_penumbra"] = true;
     if (exact_lit_subgrids) j["exact_lit_subgrids"] = true;
     return j.dump();
+  }
+
+  SceneLoadOptions load_options(const SceneLoadOptions& base) const {
+    SceneLoadOptions o = base;
+    if (environment) o.default_environment = *environment;
+    return o;
   }
 
   void apply_camera(CameraDesc& c) const {
@@ -283,8 +304,8 @@ struct SettingOverrides {
 // What `--ignore-extension` accepts losing, for every scene this process loads.
 SceneLoadOptions scene_load_options;
 
-Scene load_or_default(const std::string& path) {
-  return path.empty() ? default_scene() : load_scene(path, scene_load_options);
+Scene load_or_default(const std::string& path, const SettingOverrides& overrides) {
+  return path.empty() ? default_scene() : load_scene(path, overrides.load_options(scene_load_options));
 }
 
 // What a tile records of the command line beside the metadata every render writes: the
@@ -304,7 +325,7 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
                const std::string& tile_spec) {
   if (!tile_spec.empty() && !variance_path.empty())
     throw std::invalid_argument("--tile does not take --variance-image (render the variance image whole)");
-  Scene scene = load_or_default(scene_path);
+  Scene scene = load_or_default(scene_path, overrides);
   overrides.apply(scene.settings);
   overrides.apply_camera(scene.camera);
   // --tile I/N: the crop window of tile I, written as an EXR data window of the whole image.
@@ -412,7 +433,7 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
 }
 
 int run_trace(const std::string& scene_path, int px, int py, int sample, const SettingOverrides& overrides) {
-  Scene scene = load_or_default(scene_path);
+  Scene scene = load_or_default(scene_path, overrides);
   overrides.apply(scene.settings);
   overrides.apply_camera(scene.camera);
   TracingThreads threads(1);
@@ -545,6 +566,7 @@ int main(int argc, char** argv) {
     BatchHooks hooks;
     hooks.apply_overrides = [&overrides](RenderSettings& s) { overrides.apply(s); };
     hooks.make_intersector = [&overrides](const Scene& s) { return make_backend(s, overrides.accel); };
+    hooks.load_options = overrides.load_options(scene_load_options);
     hooks.version = kVersion;
     hooks.half_float = half;
     hooks.overrides_fingerprint = overrides.canonical();

@@ -1260,7 +1260,13 @@ Scene scene_from_model(tinygltf::Model& model, const EncodedImages& images, cons
   }
   if (!have_camera) scene.camera = camera_framing(bounds, scene.settings.width, scene.settings.height);
   for (const Placement& l : nodes.lights) add_light(model.lights[size_t(l.index)], l.world, scene);
-  if (scene.point_lights.empty()) scene.point_lights = thumbnail_light_rig(bounds, scene.camera);
+  if (scene.point_lights.empty()) {
+    scene.point_lights = thumbnail_light_rig(bounds, scene.camera);
+    // And the default environment, as Khronos' sample viewer lights every asset by an
+    // environment map: emissive meshes do not prevent it, since most are details (a
+    // helmet's lamps) that light little. glTF's up is +Y.
+    scene.default_environment_up = Vec3(0, 1, 0);
+  }
   return scene;
 }
 

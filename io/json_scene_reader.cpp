@@ -436,6 +436,10 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
     const std::string file = top.string(root, "include_gltf", "");
     scene = top.included("include_gltf", [&] { return read_gltf_file((base / file).string()); });
     scene.source = source;
+    // A glTF file without lights gets the default environment (io/scene_loader.h), unless
+    // this scene says itself what lights it or what a ray that misses sees.
+    if (root.contains("lights") || root.contains("environment") || root.contains("background"))
+      scene.default_environment_up.reset();
   }
   const size_t included_meshes = scene.meshes.size();
   // The scene-level "subdivision": for included glTF meshes and mesh shapes without their own.

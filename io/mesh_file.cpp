@@ -75,6 +75,9 @@ Scene mesh_file_scene(const std::string& path) {
     throw SceneError(path, 0, "vertex coordinates reach beyond 1e17 (or are not finite)");
   scene.camera = camera_framing(bounds, scene.settings.width, scene.settings.height);
   scene.point_lights = thumbnail_light_rig(bounds, scene.camera);
+  // The default environment too, its zenith at +Y: the up of camera_framing's view, and of
+  // most PLY and OBJ files (the Stanford scans, exports from Blender's and glTF's +Y up).
+  scene.default_environment_up = Vec3(0, 1, 0);
   return scene;
 }
 

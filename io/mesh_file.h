@@ -23,7 +23,8 @@ struct MeshFile {
 MeshFile read_mesh_file(const std::string& path, bool positions_only = false);
 
 // The mesh file alone, white diffuse (or its .mtl materials), framed by a default camera
-// and lit by the default light rig (io/default_view.h), on a grey background.
+// and lit by the default light rig (io/default_view.h), on a grey background; load_scene
+// adds the default environment (io/scene_loader.h).
 Scene mesh_file_scene(const std::string& path);
 
 }  // namespace durer

@@ -4,12 +4,14 @@
 #include <filesystem>
 #include <sstream>
 
+#include "io/environment_image.h"
 #include "io/gltf_reader.h"
 #include "io/json_scene_reader.h"
 #include "io/mesh_file.h"
 #include "io/nff_reader.h"
 #include "io/scene_error.h"
 #include "io/spd_generators.h"
+#include "renderer/studio_environment.h"
 
 #include <spdlog/spdlog.h>
 
@@ -33,8 +35,37 @@ Scene read_by_type(const std::string& path, const SceneLoadOptions& options) {
 
 }  // namespace
 
+// The default rig's strength beside the default environment. The studio alone gives a white
+// diffuse surface facing up a radiance of about 1.2 in `path`; the whole rig on top would
+// approach 2, and 7.5% of MetalRoughSpheresNoTextures' pixels would clip (1.3% under the rig
+// and a grey background). At half strength the mean over DamagedHelmet's and that model's
+// pixels stays within 17% of the rig's alone in both integrators: `whitted` keeps the rig as
+// its only light on diffuse surfaces, `path` adds the studio's soft light, and neither is
+// blown out at exposure 1 (docs/rendering.md, "Units").
+constexpr float kRigBesideEnvironment = 0.5f;
+
+void apply_default_environment(Scene& scene, const std::string& choice) {
+  if (!scene.default_environment_up || scene.environment.present() || choice == "none") return;
+  const Vec3 up = *scene.default_environment_up;
+  if (choice == "studio" || choice.empty()) {
+    // A procedural studio, as Khronos' glTF sample viewer and Blender's material preview
+    // light every asset by an environment map: metals reflect a bright sky over a darker floor
+    // instead of a flat background.
+    scene.environment = studio_environment(up);
+  } else {
+    Environment e;
+    read_environment_image(choice, e);  // throws naming the file
+    e.to_world = environment_rotation_for_up(up);
+    scene.environment = std::move(e);
+    scene.input_files.push_back(fs::path(choice).lexically_normal().string());
+  }
+  // The readers set default_environment_up only where the rig is all the point lights.
+  for (PointLight& light : scene.point_lights) light.intensity = light.intensity * kRigBesideEnvironment;
+}
+
 Scene load_scene(const std::string& path, const SceneLoadOptions& options) {
   Scene scene = read_by_type(path, options);
+  apply_default_environment(scene, options.default_environment);
   // The scene file itself first, then what it included (the readers record those).
   std::vector<std::string> inputs = {path};
   for (const std::string& f : scene.input_files)

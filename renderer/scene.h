@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -95,6 +96,10 @@ class Scene {
   Rgb background{0, 0, 0};
   // Light from infinitely far away; when present, rays that miss see it instead of `background`.
   Environment environment;
+  // Set by the readers of files that bring no lights of their own (a glTF, PLY or OBJ file
+  // lit by the default light rig): the file's up direction, along which load_scene turns the
+  // default environment's zenith. Unset for a scene that chose its own lights or environment.
+  std::optional<Vec3> default_environment_up;
   CameraDesc camera;
   RenderSettings settings;
   std::string source;  // where the scene came from, for messages and metadata

@@ -1,6 +1,6 @@
 // A procedural environment that needs no file: a studio's soft gradient, bright above, a
-// neutral horizon and a darker floor, with one broad soft box. For scenes that bring no light
-// of their own (a glTF or mesh file without lights); nothing uses it by default yet.
+// neutral horizon and a darker floor, with one broad soft box. The environment of scenes that
+// bring no light of their own (a glTF or mesh file without lights; io/scene_loader.h).
 #pragma once
 
 #include "renderer/environment.h"
