@@ -32,7 +32,7 @@ CLI::App* add_validate_command(CLI::App& app, ValidateCommandArguments& a) {
 
 std::string scene_summary(const Scene& scene) {
   size_t triangles = 0;
-  for (const TriangleMesh& mesh : scene.meshes) triangles += mesh.indices.size() / 3;
+  for (const TriangleMesh& mesh : scene.meshes) triangles += mesh.triangle_count();
   std::string shapes;
   auto add = [&shapes](const std::string& part) { shapes += (shapes.empty() ? "" : ", ") + part; };
   if (!scene.spheres.empty()) add(count(scene.spheres.size(), "sphere", "spheres"));

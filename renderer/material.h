@@ -148,6 +148,9 @@ struct Material {
   GltfLayers layers;  // glTF material extensions over the metallic-roughness base
 
   bool is_dielectric() const { return transmittance > 0.0f; }
+  // Whether a ray that crosses this surface enters or leaves a medium (MediumStack): a
+  // dielectric with an inside, not a thin wall with the same medium on both sides.
+  bool bounds_a_medium() const { return is_dielectric() && !thin_walled; }
   // Whether the diffuse term carries Lambert's 1/π: every model but NFF's.
   bool physical() const { return model != MaterialModel::NffPhong; }
   bool is_dispersive() const { return is_dielectric() && dispersion.dispersive(); }

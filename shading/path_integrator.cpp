@@ -278,7 +278,7 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
     specular_bounce = bs->is_specular();
     bsdf_pdf = bs->pdf;
     previous_point = hit->point;
-    if (transmits && m.is_dielectric() && !m.thin_walled) {
+    if (transmits && m.bounds_a_medium()) {
       media = front ? media.entered(hit->material) : media.left(hit->material);
       eta_scale *= front ? eta * eta : 1.0f / (eta * eta);
     }

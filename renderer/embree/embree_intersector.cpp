@@ -484,7 +484,7 @@ bool uses_watertight_test(const TriangleMesh& mesh, const std::vector<Material>&
                           EmbreeOptions::Triangles choice) {
   if (choice != EmbreeOptions::Triangles::Auto) return choice == EmbreeOptions::Triangles::Watertight;
   const auto bounds_a_medium = [&](uint32_t m) {
-    return m < materials.size() && materials[m].is_dielectric() && !materials[m].thin_walled;
+    return m < materials.size() && materials[m].bounds_a_medium();
   };
   if (mesh.triangle_materials.empty()) return bounds_a_medium(mesh.material);
   for (size_t t = 0; t < mesh.triangle_count(); ++t)
