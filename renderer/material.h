@@ -154,6 +154,10 @@ struct Material {
   // Whether the diffuse term carries Lambert's 1/π: every model but NFF's.
   bool physical() const { return model != MaterialModel::NffPhong; }
   bool is_dispersive() const { return is_dielectric() && dispersion.dispersive(); }
+  // Whether the material's scattering depends on wavelength in a way RGB can only
+  // approximate: dispersion, or a thin film (the RGB path integrates the film against the CIE
+  // matching functions, the spectral one evaluates it exactly per wavelength).
+  bool wavelength_dependent() const { return is_dispersive() || layers.factors.has_iridescence(); }
   bool absorbs() const { return absorption != Rgb(0.0f); }
   bool textured() const {
     return color_texture || metallic_roughness_texture || transmission_texture || emission_texture ||

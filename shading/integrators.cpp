@@ -5,16 +5,16 @@
 
 namespace durer {
 
-bool scene_is_dispersive(const Scene& scene) {
+bool scene_needs_wavelengths(const Scene& scene) {
   for (const Material& m : scene.materials)
-    if (m.is_dispersive()) return true;
+    if (m.wavelength_dependent()) return true;
   return false;
 }
 
 bool renders_spectrally(const Scene& scene, const RenderSettings& settings) {
   if (settings.spectral == SpectralMode::On) return true;
   if (settings.spectral == SpectralMode::Off) return false;
-  return scene_is_dispersive(scene);
+  return scene_needs_wavelengths(scene);
 }
 
 std::unique_ptr<Integrator> make_integrator(const Scene& scene, const Intersector& intersector,

@@ -11,10 +11,11 @@
 
 namespace durer {
 
-// Whether a scene needs sampled wavelengths: any dielectric with dispersion.
-bool scene_is_dispersive(const Scene& scene);
-// settings.spectral resolved for this scene: auto is on exactly when the scene is dispersive,
-// so a scene pays for spectral sampling only when it uses it.
+// Whether a scene needs sampled wavelengths: a dielectric with dispersion, or a thin film
+// (Material::wavelength_dependent).
+bool scene_needs_wavelengths(const Scene& scene);
+// settings.spectral resolved for this scene: auto is on exactly when the scene needs
+// wavelengths, so a scene pays for spectral sampling only when it uses it.
 bool renders_spectrally(const Scene& scene, const RenderSettings& settings);
 
 // The integrator `settings.integrator` names, in RGB or at sampled wavelengths as

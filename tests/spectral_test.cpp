@@ -262,7 +262,7 @@ TEST(SpectralFurnace, dispersive_sphere_before_white_background_returns_the_back
   scene.settings.max_depth = 32;
   scene.settings.min_contribution = 1e-6f;
   scene.finalize();
-  ASSERT_TRUE(scene_is_dispersive(scene));
+  ASSERT_TRUE(scene_needs_wavelengths(scene));
   TracingThreads threads(1);
   const auto intersector = make_embree_intersector(scene);
   const SpectralWhittedIntegrator integrator(scene, *intersector, WhittedOptions::from(scene.settings));
@@ -276,6 +276,32 @@ TEST(SpectralFurnace, dispersive_sphere_before_white_background_returns_the_back
     EXPECT_NEAR(got.y, 1.0f, 0.005f);
     EXPECT_NEAR(got.z, 1.0f, 0.005f);
   }
+}
+
+TEST(SpectralMode, auto_turns_on_for_a_thin_film_as_for_dispersion) {
+  // A thin film's reflectance oscillates with wavelength (Belcour & Barla 2017): the spectral
+  // path evaluates it exactly, so `auto` must choose it, and must not for the same material
+  // without a film.
+  Scene scene;
+  Material m;
+  m.model = MaterialModel::Gltf;
+  m.from_pbr = true;
+  m.layers.factors.iridescence = 1.0f;
+  m.layers.factors.iridescence_thickness = 400.0f;
+  scene.materials = {m};
+  RenderSettings settings;
+  settings.spectral = SpectralMode::Auto;
+  EXPECT_TRUE(scene_needs_wavelengths(scene));
+  EXPECT_TRUE(renders_spectrally(scene, settings));
+  settings.spectral = SpectralMode::Off;
+  EXPECT_FALSE(renders_spectrally(scene, settings));
+  settings.spectral = SpectralMode::Auto;
+  scene.materials[0].layers.factors.iridescence = 0.0f;
+  EXPECT_FALSE(scene_needs_wavelengths(scene));
+  EXPECT_FALSE(renders_spectrally(scene, settings));
+  scene.materials[0].layers.factors.iridescence = 1.0f;
+  scene.materials[0].layers.factors.iridescence_thickness = 0.0f;  // no film at all
+  EXPECT_FALSE(scene_needs_wavelengths(scene));
 }
 
 // --- Spectral against RGB where nothing disperses ----------------------------------------
@@ -300,7 +326,7 @@ TEST(SpectralMode, forced_on_a_non_dispersive_scene_gives_the_rgb_image_within_n
   scene.settings.width = scene.settings.height = 24;
   scene.settings.samples_per_pixel = 64;
   scene.finalize();
-  ASSERT_FALSE(scene_is_dispersive(scene));
+  ASSERT_FALSE(scene_needs_wavelengths(scene));
   TracingThreads threads(1);
   const auto intersector = make_embree_intersector(scene);
   const WhittedIntegrator rgb(scene, *intersector, WhittedOptions::from(scene.settings));
