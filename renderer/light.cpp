@@ -31,8 +31,11 @@ bool EmissiveTriangles::add(const Vec3& a, const Vec3& b, const Vec3& c, float m
 }
 
 Rgb EmissiveTriangles::scale_at(size_t i, float b1, float b2) const {
-  if (!texture) return Rgb(1.0f);
-  return texture->lookup(SurfaceAttributes::blend(&corners[3 * i], b1, b2)).rgb;
+  if (!varies()) return Rgb(1.0f);
+  const SurfaceAttributes a = SurfaceAttributes::blend(&corners[3 * i], b1, b2);
+  Rgb scale = texture ? texture->lookup(a).rgb : Rgb(1.0f);
+  if (vertex_colored && a.has_color) scale = scale * a.color;
+  return scale;
 }
 
 float AreaLight::area() const {

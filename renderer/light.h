@@ -46,9 +46,11 @@ struct EmissiveTriangles {
   std::vector<float> cdf;      // cdf[i]: the summed power of triangles 0..i (relative units)
   float total_area = 0;
   float total_power = 0;
-  // Textured emission: the texture, and the surface attributes at each triangle's corners
-  // (3 per triangle) that it is looked up by; null and empty for uniform emission.
+  // Varying emission: the texture, whether the vertex colour multiplies it (an unlit glTF
+  // material's COLOR_0), and the surface attributes at each triangle's corners (3 per
+  // triangle) they are interpolated from; null, false and empty for uniform emission.
   std::shared_ptr<const Texture> texture;
+  bool vertex_colored = false;
   std::vector<SurfaceAttributes> corners;
   // Which light triangle a scene primitive is, (geometry << 32) | primitive, for the pdf of
   // a ray that hits it.
@@ -59,12 +61,14 @@ struct EmissiveTriangles {
   bool add(const Vec3& a, const Vec3& b, const Vec3& c, float mean_scale = 1.0f);
   size_t size() const { return vertices.size() / 3; }
   // The probability per unit area of sampling a point on triangle i.
+  bool varies() const { return texture || vertex_colored; }
   float pdf_area(size_t i) const {
-    if (!texture) return total_area > 0 ? 1.0f / total_area : 0.0f;  // power in proportion to area
+    if (!varies()) return total_area > 0 ? 1.0f / total_area : 0.0f;  // power in proportion to area
     const float power = cdf[i] - (i == 0 ? 0.0f : cdf[i - 1]);
     return total_power > 0 && areas[i] > 0 ? power / (total_power * areas[i]) : 0.0f;
   }
-  // The emission texture's value at barycentrics (b1, b2) of triangle i (white when untextured).
+  // The emission's scale at barycentrics (b1, b2) of triangle i: the texture's value times
+  // the vertex colour where they apply (white for uniform emission).
   Rgb scale_at(size_t i, float b1, float b2) const;
   static uint64_t key(uint32_t geometry, uint32_t primitive) { return (uint64_t(geometry) << 32) | primitive; }
 };

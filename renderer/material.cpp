@@ -82,8 +82,10 @@ Material Material::at(const SurfaceAttributes& a) const {
   r.layers.factors = layers.factors;
   if (!textured()) return r;
   if (emission_texture) r.emission = emission * emission_texture->lookup(a).rgb;
-  // glTF: COLOR_0 multiplies the base colour (and its alpha, in coverage()).
+  // glTF: COLOR_0 multiplies the base colour (and its alpha, in coverage()), and so an unlit
+  // material's emission, which is its base colour.
   const Rgb vertex_color = uses_vertex_color && a.has_color ? a.color : Rgb(1.0f);
+  if (layers.factors.unlit) r.emission = r.emission * vertex_color;
   if (from_pbr) {
     MetallicRoughness p = pbr;
     p.base_color = p.base_color * vertex_color;

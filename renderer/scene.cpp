@@ -54,17 +54,25 @@ SurfaceAttributes vertex_attributes(const TriangleMesh& mesh, uint32_t v) {
   for (size_t k = 0; k < mesh.extra_uv_sets.size() && k + 1 < size_t(kTexCoordSets); ++k)
     if (!mesh.extra_uv_sets[k].empty())
       a.s[k + 1] = mesh.extra_uv_sets[k][2 * size_t(v)], a.t[k + 1] = mesh.extra_uv_sets[k][2 * size_t(v) + 1];
+  if (!mesh.colors.empty()) {
+    const float* c = &mesh.colors[4 * size_t(v)];
+    a.color = Rgb(c[0], c[1], c[2]);
+    a.color_alpha = c[3];
+    a.has_color = true;
+  }
   return a;
 }
 
-// The mean of an emission texture's value (the mean of its channels) over a triangle,
-// estimated at the centroids of the 16 triangles of its 4 × 4 subdivision.
-float mean_emission_scale(const Texture& texture, const SurfaceAttributes* corners) {
+// The mean of an emission's scale (EmissiveTriangles::scale_at, the mean of its channels)
+// over a triangle, estimated at the centroids of the 16 triangles of its 4 × 4 subdivision.
+float mean_emission_scale(const EmissiveTriangles& tris, const SurfaceAttributes* corners) {
   constexpr int n = 4;
   float sum = 0;
   int count = 0;
   const auto at = [&](float b1, float b2) {
-    const Rgb c = texture.lookup(SurfaceAttributes::blend(corners, b1, b2)).rgb;
+    const SurfaceAttributes a = SurfaceAttributes::blend(corners, b1, b2);
+    Rgb c = tris.texture ? tris.texture->lookup(a).rgb : Rgb(1.0f);
+    if (tris.vertex_colored && a.has_color) c = c * a.color;
     sum += std::max(0.0f, (c.x + c.y + c.z) / 3.0f);
     ++count;
   };
@@ -95,6 +103,8 @@ void Scene::gather_emissive_triangles() {
       if (!tris) {
         tris = std::make_shared<EmissiveTriangles>();
         tris->texture = materials[material].emission_texture;
+        // An unlit material emits its base colour, which COLOR_0 multiplies (glTF 2.0 §3.9.2).
+        tris->vertex_colored = materials[material].layers.factors.unlit && materials[material].uses_vertex_color;
       }
       Vec3 p[3];
       SurfaceAttributes corners[3];
@@ -102,11 +112,11 @@ void Scene::gather_emissive_triangles() {
         const uint32_t v = mesh.indices[3 * size_t(t) + size_t(k)];
         p[k] = mesh.positions[v];
         if (to_world) p[k] = to_world->point(p[k]);
-        if (tris->texture) corners[k] = vertex_attributes(mesh, v);
+        if (tris->varies()) corners[k] = vertex_attributes(mesh, v);
       }
-      const float scale = tris->texture ? mean_emission_scale(*tris->texture, corners) : 1.0f;
+      const float scale = tris->varies() ? mean_emission_scale(*tris, corners) : 1.0f;
       if (!tris->add(p[0], p[1], p[2], scale)) continue;
-      if (tris->texture) tris->corners.insert(tris->corners.end(), corners, corners + 3);
+      if (tris->varies()) tris->corners.insert(tris->corners.end(), corners, corners + 3);
       tris->index_of.emplace(EmissiveTriangles::key(geometry, t), uint32_t(tris->size() - 1));
     }
   };

@@ -33,14 +33,19 @@ struct SurfaceAttributes {
     a.t[0] = t0;
     return a;
   }
-  // The texture coordinates at barycentrics (b1, b2) of a triangle whose corners have `c`
-  // (vertex colour left white).
+  // The attributes at barycentrics (b1, b2) of a triangle whose corners have `c`: texture
+  // coordinates, and the vertex colour where the corners have one.
   static SurfaceAttributes blend(const SurfaceAttributes c[3], float b1, float b2) {
     const float b0 = 1.0f - b1 - b2;
     SurfaceAttributes a;
     for (int k = 0; k < kTexCoordSets; ++k) {
       a.s[k] = c[0].s[k] * b0 + c[1].s[k] * b1 + c[2].s[k] * b2;
       a.t[k] = c[0].t[k] * b0 + c[1].t[k] * b1 + c[2].t[k] * b2;
+    }
+    if (c[0].has_color) {
+      a.color = c[0].color * b0 + c[1].color * b1 + c[2].color * b2;
+      a.color_alpha = c[0].color_alpha * b0 + c[1].color_alpha * b1 + c[2].color_alpha * b2;
+      a.has_color = true;
     }
     return a;
   }

@@ -109,7 +109,7 @@ bool AreaLightSampler::sample(const Vec3& p, float u1, float u2, LightSample& s)
       const float pdf_area = tris.pdf_area(i);
       if (!(pdf_area > 0)) return false;
       if (!finish_area_sample(light, p, q, normalize(cross(b - a, c - a)), 1.0f / pdf_area, s)) return false;
-      if (tris.texture) {
+      if (tris.varies()) {
         const Rgb scale = tris.scale_at(i, b1, b2);
         s.radiance = s.radiance * scale;
         s.weight = s.weight * scale;

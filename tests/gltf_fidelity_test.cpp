@@ -543,6 +543,75 @@ TEST(GltfEmissiveTexture, BlackTexelsAreNoLightAndTheLitPartMatchesLambertsFormu
   EXPECT_NEAR(film.at(0, 0).x, expected, 0.02f * expected);
 }
 
+TEST(GltfVertexColour, AnUnlitMaterialEmitsItsBaseColourTimesColor0AndItsLightCarriesIt) {
+  // The emissive test's 2 × 1 light, unlit, with COLOR_0 (1, 0.5, 0.25) on the left half's
+  // vertices and black on the right's: the light keeps the left triangles only, a camera ray
+  // sees base × COLOR_0, and the floor's path-traced irradiance (NEE carrying the vertex
+  // colour, BSDF hits weighed by the same per-triangle pdf) is Lambert's polygon formula for
+  // the left half, channel by channel.
+  const fs::path dir = durer::testing::temporary_folder("unlit-colour");
+  GltfBuilder b;
+  const std::vector<float> light = {-1, -0.5f, 1, -1, 0.5f, 1, 0, 0.5f, 1, 0, -0.5f, 1,
+                                    0,  -0.5f, 1, 0,  0.5f, 1, 1, 0.5f, 1, 1, -0.5f, 1};
+  std::vector<float> colours;
+  for (int v = 0; v < 8; ++v) {
+    const std::vector<float> c = v < 4 ? std::vector<float>{1.0f, 0.5f, 0.25f, 1.0f} : std::vector<float>{0, 0, 0, 1};
+    colours.insert(colours.end(), c.begin(), c.end());
+  }
+  const std::vector<uint32_t> light_idx = {0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
+  const std::vector<float> floor = {-20, -20, 0, 20, -20, 0, 20, 20, 0, -20, 20, 0};
+  const std::vector<uint32_t> floor_idx = {0, 1, 2, 0, 2, 3};
+  b.doc["meshes"] = {
+      {{"primitives", {{{"attributes", {{"POSITION", b.floats(light, "VEC3", 3)}, {"COLOR_0", b.floats(colours, "VEC4", 4)}}},
+                        {"indices", b.indices(light_idx)}, {"material", 0}}}}},
+      {{"primitives", {{{"attributes", {{"POSITION", b.floats(floor, "VEC3", 3)}}}, {"indices", b.indices(floor_idx)}, {"material", 1}}}}}};
+  b.doc["materials"] = {
+      {{"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.8, 0.8, 1.0}}}}, {"extensions", {{"KHR_materials_unlit", json::object()}}}},
+      {{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.5, 0.5, 1.0}}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}}};
+  b.doc["extensionsUsed"] = {"KHR_materials_unlit"};
+  b.doc["nodes"] = {{{"mesh", 0}}, {{"mesh", 1}}};
+  b.doc["scenes"] = {{{"nodes", {0, 1}}}};
+  Scene scene = durer::read_gltf_file(b.write(dir / "unlit.gltf"));
+  scene.point_lights.clear();
+  scene.background = Rgb(0.0f);
+  scene.materials[1].model = durer::MaterialModel::Diffuse;
+  scene.materials[1].from_pbr = false;
+  scene.materials[1].color = Rgb(0.5f);
+  scene.finalize();
+  ASSERT_EQ(scene.area_lights.size(), 1u);
+  const durer::EmissiveTriangles& tris = *scene.area_lights[0].triangles;
+  EXPECT_EQ(tris.size(), 2u) << "the black half is no light";
+
+  // Seen from below: the left half's emission is base × COLOR_0.
+  const durer::Hit seen = hit_at(scene, {-0.5f, 0.1f, 0.5f}, {-0.5f, 0.1f, 2});
+  const Rgb emission = scene.materials[0].at(seen.attributes).emission;
+  EXPECT_NEAR(emission.x, 0.8f, 1e-5);
+  EXPECT_NEAR(emission.y, 0.4f, 1e-5);
+  EXPECT_NEAR(emission.z, 0.2f, 1e-5);
+
+  scene.camera.from = {0, 0, 0.5f};
+  scene.camera.at = {0, 0, 0};
+  scene.camera.up = {0, 1, 0};
+  scene.camera.fov_degrees = 0.01f;
+  scene.settings.width = scene.settings.height = 1;
+  scene.settings.samples_per_pixel = 40000;
+  scene.settings.max_depth = 1;
+  durer::TracingThreads threads(0);
+  const auto intersector = durer::make_embree_intersector(scene);
+  durer::PathIntegrator path(scene, *intersector, durer::PathOptions::from(scene.settings));
+  durer::RenderStats stats;
+  const durer::Film film = durer::render_image(scene, *intersector, path, scene.settings, stats);
+  const Vec3 left[4] = {{-1, -0.5f, 1}, {-1, 0.5f, 1}, {0, 0.5f, 1}, {0, -0.5f, 1}};
+  const float irradiance_per_radiance = durer::polygon_irradiance(left, 4, {0, 0, 0}, {0, 0, 1}, {0, 0, 1});
+  const Rgb got = film.at(0, 0);
+  const float channel[3] = {0.8f, 0.4f, 0.2f};
+  for (int c = 0; c < 3; ++c) {
+    const float expected = 0.5f / float(M_PI) * channel[c] * irradiance_per_radiance;
+    // The standard error at 40,000 samples is under 0.5% (as in the emissive test); 4σ.
+    EXPECT_NEAR(got[c], expected, 0.02f * expected) << "channel " << c;
+  }
+}
+
 TEST(GltfDraco, ACompressedMeshDecodesToTheTrianglesItEncodes) {
   // A 4 × 4 grid encoded by Draco's own encoder without quantisation, then read back through
   // KHR_draco_mesh_compression (whose index accessor has no bufferView).
