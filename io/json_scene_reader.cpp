@@ -391,6 +391,140 @@ Environment read_environment(const Reader& top, const json& e, const fs::path& b
   return env;
 }
 
+// A placement of an "instances" entry: the linear part (scale, then rotation) in float, the
+// translation in double so that it can be moved into the scene's frame exactly once.
+struct Placement {
+  Affine3 linear;
+  std::array<double, 3> translation{0, 0, 0};
+};
+
+// {"translate": [x, y, z], "rotate": {"axis": [..], "angle": degrees}, "scale": s | [sx, sy, sz]}
+// (applied scale first, translation last, as Mitsuba's and pbrt's transform lists compose),
+// or {"matrix": [12 or 16 numbers, row by row]} (the last row 0 0 0 1).
+Placement read_placement(const Reader& r, const json& t, bool translate_allowed) {
+  if (!t.is_object()) r.fail("", "a transform is an object");
+  Placement p;
+  if (t.contains("matrix")) {
+    for (const auto& [key, value] : t.items())
+      if (key != "matrix") r.fail(key, "give \"matrix\" or translate/rotate/scale, not both");
+    const json& m = t.at("matrix");
+    if (!m.is_array() || (m.size() != 12 && m.size() != 16)) r.fail("matrix", "expected 12 or 16 numbers, row by row");
+    if (m.size() == 16)
+      for (size_t c = 0; c < 4; ++c)
+        if (r.double_value(m[12 + c], "matrix") != (c == 3 ? 1.0 : 0.0)) r.fail("matrix", "the last row must be 0 0 0 1");
+    for (int row = 0; row < 3; ++row) {
+      for (int c = 0; c < 3; ++c) p.linear.m[row][c] = r.real_value(m[size_t(4 * row + c)], "matrix");
+      p.translation[size_t(row)] = r.double_value(m[size_t(4 * row + 3)], "matrix");
+    }
+  } else {
+    for (const auto& [key, value] : t.items())
+      if (!(key == "rotate" || key == "scale" || (translate_allowed && key == "translate")))
+        r.fail(key, translate_allowed ? "unknown key (translate, rotate, scale, matrix)"
+                                      : "unknown key (rotate, scale; the grid gives the translation)");
+    Vec3 scale(1.0f);
+    if (t.contains("scale")) {
+      scale = r.vec3(t, "scale", scale);
+      if (scale.x == 0 || scale.y == 0 || scale.z == 0) r.fail("scale", "must not be zero");
+    }
+    const Affine3 rotate = t.contains("rotate") ? read_environment_rotation(r.child("rotate"), t.at("rotate")) : Affine3();
+    p.linear = rotate * Affine3::scaling(scale);
+    if (t.contains("translate")) p.translation = r.file_point(t.at("translate"), "translate");
+  }
+  const Affine3 inv = p.linear.inverse();
+  for (int row = 0; row < 3; ++row)
+    for (int c = 0; c < 3; ++c)
+      if (!std::isfinite(inv.m[row][c])) r.fail(t.contains("matrix") ? "matrix" : "scale", "the transform is singular");
+  return p;
+}
+
+// "instances": [{"shape": {a mesh shape}, "transforms": [...]} | {"shape": ..., "grid":
+// {"count": [nx, ny, nz], "spacing": [dx, dy, dz], "origin": [x, y, z], "rotate", "scale"}}]:
+// the shape's meshes are built once and placed by each transform as a MeshInstance, which
+// Embree traces through one BVH per mesh under a two-level hierarchy (docs/scene-formats.md).
+template <typename AddShape>
+void read_instances(const Reader& top, const json& list, Scene& scene, const AddShape& add_shape) {
+  if (!list.is_array()) top.fail("instances", "expected an array");
+  for (size_t i = 0; i < list.size(); ++i) {
+    const Reader r = top.element("instances", i);
+    const json& e = list[i];
+    if (!e.is_object()) r.fail("", "an instance entry is an object");
+    for (const auto& [key, value] : e.items())
+      if (key != "shape" && key != "transforms" && key != "grid") r.fail(key, "unknown key (shape, transforms, grid)");
+    if (!e.contains("shape")) r.fail("shape", "missing");
+    if (e.contains("transforms") == e.contains("grid")) r.fail("transforms", "give \"transforms\" or \"grid\", one of them");
+    const json& shape = e.at("shape");
+    if (!shape.is_object() || shape.value("type", "") != "mesh")
+      r.child("shape").fail("type", "instances place mesh shapes (\"type\": \"mesh\")");
+
+    std::vector<Placement> placements;
+    if (e.contains("transforms")) {
+      const json& ts = e.at("transforms");
+      if (!ts.is_array() || ts.empty()) r.fail("transforms", "expected a non-empty array");
+      for (size_t k = 0; k < ts.size(); ++k) placements.push_back(read_placement(r.element("transforms", k), ts[k], true));
+    } else {
+      const Reader g = r.child("grid");
+      const json& grid = e.at("grid");
+      if (!grid.is_object()) r.fail("grid", "expected {\"count\": [nx, ny, nz], \"spacing\": [dx, dy, dz]}");
+      json rest = json::object();
+      for (const auto& [key, value] : grid.items())
+        if (key == "rotate" || key == "scale") rest[key] = value;
+        else if (key != "count" && key != "spacing" && key != "origin")
+          g.fail(key, "unknown key (count, spacing, origin, rotate, scale)");
+      if (!grid.contains("count")) g.fail("count", "missing");
+      const json& count = grid.at("count");
+      if (!count.is_array() || count.size() != 3) g.fail("count", "expected [nx, ny, nz]");
+      int64_t n[3], total = 1;
+      for (size_t a = 0; a < 3; ++a) {
+        if (!count[a].is_number_integer() || count[a].get<int64_t>() < 1 || count[a].get<int64_t>() > 1000000)
+          g.fail("count", "expected positive integers, found " + count.dump());
+        n[a] = count[a].get<int64_t>();
+        total *= n[a];
+        if (total > kMaxInstances) g.fail("count", "more than " + std::to_string(kMaxInstances) + " instances");
+      }
+      const Vec3 spacing = g.vec3_required(grid, "spacing");
+      const std::array<double, 3> origin = grid.contains("origin") ? g.file_point(grid.at("origin"), "origin")
+                                                                   : std::array<double, 3>{0, 0, 0};
+      const Placement base = read_placement(g, rest, false);
+      for (int64_t z = 0; z < n[2]; ++z)
+        for (int64_t y = 0; y < n[1]; ++y)
+          for (int64_t x = 0; x < n[0]; ++x) {
+            Placement p = base;
+            p.translation = {origin[0] + double(x) * spacing.x, origin[1] + double(y) * spacing.y,
+                             origin[2] + double(z) * spacing.z};
+            placements.push_back(p);
+          }
+    }
+    if (placements.size() > size_t(kMaxInstances))
+      r.fail("transforms", "more than " + std::to_string(kMaxInstances) + " instances");
+
+    // The shape in object space: read with the scene's frame at the file's origin, so that
+    // its positions are the file's own, and each placement moved into the frame instead.
+    const std::array<double, 3> frame = scene.file_origin;
+    const size_t first_mesh = scene.meshes.size(), first_instance = scene.instances.size();
+    scene.file_origin = {0, 0, 0};
+    try {
+      add_shape(r.child("shape"), shape, "scene.instances[" + std::to_string(i) + "].shape", i);
+    } catch (...) {
+      scene.file_origin = frame;
+      throw;
+    }
+    scene.file_origin = frame;
+    // A glTF file may bring instances of its own: each is placed again by every placement.
+    std::vector<MeshInstance> own(scene.instances.begin() + std::ptrdiff_t(first_instance), scene.instances.end());
+    scene.instances.resize(first_instance);
+    std::vector<bool> placed_by_file(scene.meshes.size(), false);
+    for (const MeshInstance& m : own) placed_by_file[m.mesh] = true;
+    scene.instances.reserve(scene.instances.size() + placements.size() * (own.size() + scene.meshes.size() - first_mesh));
+    for (const Placement& p : placements) {
+      Affine3 to_frame = p.linear;
+      for (int row = 0; row < 3; ++row) to_frame.m[row][3] = float(p.translation[size_t(row)] - frame[size_t(row)]);
+      for (uint32_t m = uint32_t(first_mesh); m < scene.meshes.size(); ++m)
+        if (!placed_by_file[m]) scene.instances.push_back({m, to_frame});
+      for (const MeshInstance& m : own) scene.instances.push_back({m.mesh, to_frame * m.object_to_world});
+    }
+  }
+}
+
 }  // namespace
 
 Scene read_json_scene(const std::string& text, const std::string& source) {
@@ -410,14 +544,15 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
   // A misspelt section ("objects" for "shapes") would otherwise be dropped without a word,
   // leaving an empty scene that renders as the background.
   static const char* const kSections[] = {"include_nff", "include_gltf", "subdivision", "camera", "render",
-                                          "background", "environment", "materials", "lights", "shapes"};
+                                          "background", "environment", "materials", "lights", "shapes",
+                                          "instances"};
   for (const auto& [key, value] : root.items()) {
     if (std::find(std::begin(kSections), std::end(kSections), key) != std::end(kSections)) continue;
     // The schema an editor checks the file against (docs/scene.schema.json): for other tools.
     if (key == "$schema") continue;
     const size_t at = text.find("\"" + key + "\"");
     spdlog::warn("{}:{}: unknown top-level key '{}' ignored (sections: include_nff, include_gltf, subdivision, "
-                 "camera, render, background, environment, materials, lights, shapes)",
+                 "camera, render, background, environment, materials, lights, shapes, instances)",
                  source, line_of_offset(text, at == std::string::npos ? 0 : at), key);
   }
   const fs::path base = fs::path(source).parent_path();
@@ -439,7 +574,10 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
     scene = top.included("include_gltf", [&] { return read_gltf_file((base / file).string()); });
     scene.source = source;
     // A glTF file without lights gets the default environment (io/scene_loader.h), unless
-    // this scene says itself what lights it or what a ray that misses sees.
+    // this scene says itself what lights it or what a ray that misses sees. Its three-light
+    // rig (set exactly where default_environment_up is) stands in for lights the file lacks:
+    // a "lights" list replaces it, so that "lights": [] leaves the scene to its environment.
+    if (root.contains("lights") && scene.default_environment_up) scene.point_lights.clear();
     if (root.contains("lights") || root.contains("environment") || root.contains("background"))
       scene.default_environment_up.reset();
   }
@@ -624,98 +762,101 @@ Scene read_json_scene(const std::string& text, const std::string& source) {
     }
   }
 
+  // One shape of "shapes" (or the mesh of an "instances" entry), at JSON path `where`.
+  const auto add_shape = [&](const Reader& r, const json& s, const std::string& where, size_t i) {
+    if (!s.is_object()) r.fail("", "a shape is an object");
+    const std::string type = r.string(s, "type", "");
+    if (type == "sphere") {
+      Sphere sp;
+      sp.center = r.point_required(s, "center", scene);
+      sp.radius = r.real_required(s, "radius");
+      if (!(sp.radius > 0)) r.fail("radius", "must be positive");
+      sp.material = material_of(r, s);
+      sp.velocity = r.vec3(s, "velocity", Vec3(0.0f));  // motion blur: displacement over the shutter
+      scene.spheres.push_back(sp);
+    } else if (type == "cone" || type == "cylinder") {
+      Cone c;
+      c.base = r.point_required(s, "base", scene);
+      c.apex = r.point_required(s, "apex", scene);
+      c.base_radius = r.real_required(s, type == "cone" ? "base_radius" : "radius");
+      c.apex_radius = type == "cone" ? r.real_required(s, "apex_radius") : c.base_radius;
+      if (c.base_radius < 0 || c.apex_radius < 0) r.fail("", "radii must not be negative");
+      if (length(c.apex - c.base) == 0) r.fail("apex", "coincides with base");
+      c.material = material_of(r, s);
+      scene.cones.push_back(c);
+    } else if (type == "mesh" && s.contains("file")) {
+      SubdivisionRequest subdivision = read_subdivision_request(s, source, where);
+      if (!subdivision.present) subdivision = scene_subdivision;
+      std::optional<uint32_t> material;
+      if (s.contains("material")) material = material_of(r, s);
+      scene.input_files.push_back((base / r.string(s, "file", "")).lexically_normal().string());
+      r.included("file", [&] {
+        add_mesh_file(scene, (base / r.string(s, "file", "")).string(), material, subdivision,
+                      [&] { return material_of(r, json::object()); }, source);
+      });
+    } else if (type == "mesh") {
+      TriangleMesh mesh;
+      mesh.name = r.string(s, "name", "mesh" + std::to_string(i));
+      if (!s.contains("positions")) r.fail("positions", "missing");
+      const json& pos = s.at("positions");
+      if (!pos.is_array() || pos.size() % 3 != 0) r.fail("positions", "expected a flat array of x y z triples");
+      for (size_t k = 0; k < pos.size(); k += 3)
+        mesh.positions.push_back(scene.from_file(r.double_value(pos[k], "positions"),
+                                                 r.double_value(pos[k + 1], "positions"),
+                                                 r.double_value(pos[k + 2], "positions")));
+      // Motion blur: the whole mesh displaced by "velocity" over the shutter.
+      const Vec3 velocity = r.vec3(s, "velocity", Vec3(0.0f));
+      if (velocity != Vec3(0.0f))
+        for (const Vec3& p : mesh.positions) mesh.positions_end.push_back(p + velocity);
+      if (!s.contains("indices")) r.fail("indices", "missing");
+      const json& idx = s.at("indices");
+      if (!idx.is_array() || idx.size() % 3 != 0) r.fail("indices", "expected a flat array of index triples");
+      for (const json& v : idx) {
+        if (!v.is_number_unsigned() || v.get<uint64_t>() >= mesh.positions.size())
+          r.fail("indices", "index " + v.dump() + " is not a vertex of this mesh");
+        mesh.indices.push_back(v.get<uint32_t>());
+      }
+      if (s.contains("normals")) {
+        const json& nrm = s.at("normals");
+        if (!nrm.is_array() || nrm.size() != pos.size()) r.fail("normals", "expected one normal per vertex");
+        for (size_t k = 0; k < nrm.size(); k += 3) {
+          const Vec3 n(r.real_value(nrm[k], "normals"), r.real_value(nrm[k + 1], "normals"),
+                       r.real_value(nrm[k + 2], "normals"));
+          if (!(length(n) > 0)) r.fail("normals", "normal " + std::to_string(k / 3) + " has zero length");
+          mesh.normals.push_back(normalize(n));
+        }
+      }
+      // Zero-area triangles are never hit and have no normal: drop them, as the NFF reader does.
+      size_t kept = 0;
+      for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        const Vec3& p0 = mesh.positions[mesh.indices[t]];
+        const Vec3 e1 = mesh.positions[mesh.indices[t + 1]] - p0, e2 = mesh.positions[mesh.indices[t + 2]] - p0;
+        if (!(length_squared(cross(e1, e2)) > 0)) continue;
+        for (int c = 0; c < 3; ++c) mesh.indices[kept++] = mesh.indices[t + c];
+      }
+      if (kept < mesh.indices.size())
+        spdlog::warn("{}: {}: skipped {} zero-area triangles", source, mesh.name, (mesh.indices.size() - kept) / 3);
+      mesh.indices.resize(kept);
+      mesh.material = material_of(r, s);
+      SubdivisionRequest subdivision = read_subdivision_request(s, source, where);
+      if (!subdivision.present) subdivision = scene_subdivision;
+      if (subdivision.present) {
+        PolygonMesh polygons = polygon_mesh_from(mesh);
+        polygons.name = mesh.name;
+        mesh = finish_mesh(std::move(polygons), subdivision, mesh.material, scene, source);
+      }
+      scene.meshes.push_back(std::move(mesh));
+    } else {
+      r.fail("type", "unknown shape type '" + type + "' (sphere, cone, cylinder, mesh)");
+    }
+  };
   if (root.contains("shapes")) {
     const json& shapes = root.at("shapes");
     if (!shapes.is_array()) top.fail("shapes", "expected an array");
-    for (size_t i = 0; i < shapes.size(); ++i) {
-      const Reader r = top.element("shapes", i);
-      const json& s = shapes[i];
-      const std::string type = r.string(s, "type", "");
-      if (type == "sphere") {
-        Sphere sp;
-        sp.center = r.point_required(s, "center", scene);
-        sp.radius = r.real_required(s, "radius");
-        if (!(sp.radius > 0)) r.fail("radius", "must be positive");
-        sp.material = material_of(r, s);
-        sp.velocity = r.vec3(s, "velocity", Vec3(0.0f));  // motion blur: displacement over the shutter
-        scene.spheres.push_back(sp);
-      } else if (type == "cone" || type == "cylinder") {
-        Cone c;
-        c.base = r.point_required(s, "base", scene);
-        c.apex = r.point_required(s, "apex", scene);
-        c.base_radius = r.real_required(s, type == "cone" ? "base_radius" : "radius");
-        c.apex_radius = type == "cone" ? r.real_required(s, "apex_radius") : c.base_radius;
-        if (c.base_radius < 0 || c.apex_radius < 0) r.fail("", "radii must not be negative");
-        if (length(c.apex - c.base) == 0) r.fail("apex", "coincides with base");
-        c.material = material_of(r, s);
-        scene.cones.push_back(c);
-      } else if (type == "mesh" && s.contains("file")) {
-        SubdivisionRequest subdivision = read_subdivision_request(s, source, "scene.shapes[" + std::to_string(i) + "]");
-        if (!subdivision.present) subdivision = scene_subdivision;
-        std::optional<uint32_t> material;
-        if (s.contains("material")) material = material_of(r, s);
-        scene.input_files.push_back((base / r.string(s, "file", "")).lexically_normal().string());
-        r.included("file", [&] {
-          add_mesh_file(scene, (base / r.string(s, "file", "")).string(), material, subdivision,
-                        [&] { return material_of(r, json::object()); }, source);
-        });
-      } else if (type == "mesh") {
-        TriangleMesh mesh;
-        mesh.name = r.string(s, "name", "mesh" + std::to_string(i));
-        if (!s.contains("positions")) r.fail("positions", "missing");
-        const json& pos = s.at("positions");
-        if (!pos.is_array() || pos.size() % 3 != 0) r.fail("positions", "expected a flat array of x y z triples");
-        for (size_t k = 0; k < pos.size(); k += 3)
-          mesh.positions.push_back(scene.from_file(r.double_value(pos[k], "positions"),
-                                                   r.double_value(pos[k + 1], "positions"),
-                                                   r.double_value(pos[k + 2], "positions")));
-        // Motion blur: the whole mesh displaced by "velocity" over the shutter.
-        const Vec3 velocity = r.vec3(s, "velocity", Vec3(0.0f));
-        if (velocity != Vec3(0.0f))
-          for (const Vec3& p : mesh.positions) mesh.positions_end.push_back(p + velocity);
-        if (!s.contains("indices")) r.fail("indices", "missing");
-        const json& idx = s.at("indices");
-        if (!idx.is_array() || idx.size() % 3 != 0) r.fail("indices", "expected a flat array of index triples");
-        for (const json& v : idx) {
-          if (!v.is_number_unsigned() || v.get<uint64_t>() >= mesh.positions.size())
-            r.fail("indices", "index " + v.dump() + " is not a vertex of this mesh");
-          mesh.indices.push_back(v.get<uint32_t>());
-        }
-        if (s.contains("normals")) {
-          const json& nrm = s.at("normals");
-          if (!nrm.is_array() || nrm.size() != pos.size()) r.fail("normals", "expected one normal per vertex");
-          for (size_t k = 0; k < nrm.size(); k += 3) {
-            const Vec3 n(r.real_value(nrm[k], "normals"), r.real_value(nrm[k + 1], "normals"),
-                         r.real_value(nrm[k + 2], "normals"));
-            if (!(length(n) > 0)) r.fail("normals", "normal " + std::to_string(k / 3) + " has zero length");
-            mesh.normals.push_back(normalize(n));
-          }
-        }
-        // Zero-area triangles are never hit and have no normal: drop them, as the NFF reader does.
-        size_t kept = 0;
-        for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-          const Vec3& p0 = mesh.positions[mesh.indices[t]];
-          const Vec3 e1 = mesh.positions[mesh.indices[t + 1]] - p0, e2 = mesh.positions[mesh.indices[t + 2]] - p0;
-          if (!(length_squared(cross(e1, e2)) > 0)) continue;
-          for (int c = 0; c < 3; ++c) mesh.indices[kept++] = mesh.indices[t + c];
-        }
-        if (kept < mesh.indices.size())
-          spdlog::warn("{}: {}: skipped {} zero-area triangles", source, mesh.name, (mesh.indices.size() - kept) / 3);
-        mesh.indices.resize(kept);
-        mesh.material = material_of(r, s);
-        SubdivisionRequest subdivision = read_subdivision_request(s, source, "scene.shapes[" + std::to_string(i) + "]");
-        if (!subdivision.present) subdivision = scene_subdivision;
-        if (subdivision.present) {
-          PolygonMesh polygons = polygon_mesh_from(mesh);
-          polygons.name = mesh.name;
-          mesh = finish_mesh(std::move(polygons), subdivision, mesh.material, scene, source);
-        }
-        scene.meshes.push_back(std::move(mesh));
-      } else {
-        r.fail("type", "unknown shape type '" + type + "' (sphere, cone, cylinder, mesh)");
-      }
-    }
+    for (size_t i = 0; i < shapes.size(); ++i)
+      add_shape(top.element("shapes", i), shapes[i], "scene.shapes[" + std::to_string(i) + "]", i);
   }
+  if (root.contains("instances")) read_instances(top, root.at("instances"), scene, add_shape);
   subdivide_meshes(scene, 0, included_meshes, scene_subdivision, source);
   if (scene.materials.empty()) {
     Material plain;

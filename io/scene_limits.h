@@ -1,6 +1,8 @@
 // Limits every scene reader enforces on the numbers it reads.
 #pragma once
 
+#include <cstdint>
+
 namespace durer {
 
 // The largest magnitude of any number in a scene file. Beyond it float arithmetic loses the
@@ -9,5 +11,10 @@ namespace durer {
 // scene, so coordinates must stay well below half of that. Also keeps every number finite as
 // a float (1e39 is finite only as a double).
 inline constexpr double kMaxSceneNumber = 1e17;
+
+// The most placements one JSON "instances" entry may make. Each is an Embree instance
+// geometry of its own in the top-level scene (a few hundred bytes with durer's records), so a
+// million cost a few hundred MB before any triangle; a typo in a grid's count should not.
+inline constexpr int64_t kMaxInstances = 1000000;
 
 }  // namespace durer

@@ -174,6 +174,23 @@ TEST_F(DefaultEnvironment, a_json_scene_that_includes_the_gltf_file_keeps_it_unl
   EXPECT_FALSE(grey.environment.present());
 }
 
+TEST_F(DefaultEnvironment, a_json_lights_list_replaces_the_rig_of_an_included_gltf_but_not_its_own_lights) {
+  gltf("unlit.gltf", false);
+  const Scene rig = load_scene(write("rig.json", R"({"include_gltf": "unlit.gltf", "environment": [0.5, 0.5, 0.5]})").string());
+  EXPECT_EQ(rig.point_lights.size(), 3u) << "a file without lights keeps the rig unless the JSON lights it";
+  const Scene none = load_scene(
+      write("none.json", R"({"include_gltf": "unlit.gltf", "lights": [], "environment": [0.5, 0.5, 0.5]})").string());
+  EXPECT_TRUE(none.point_lights.empty());
+  const Scene one =
+      load_scene(write("one.json", R"({"include_gltf": "unlit.gltf", "lights": [{"position": [0, 0, 3]}]})").string());
+  ASSERT_EQ(one.point_lights.size(), 1u);
+  EXPECT_FLOAT_EQ(one.point_lights[0].position.z, 3.0f);
+  gltf("lit.gltf", true);
+  const Scene own =
+      load_scene(write("own_lit.json", R"({"include_gltf": "lit.gltf", "lights": [{"position": [0, 0, 3]}]})").string());
+  EXPECT_EQ(own.point_lights.size(), 2u) << "the file's own light stays beside the JSON's";
+}
+
 TEST_F(DefaultEnvironment, scenes_of_other_formats_get_none) {
   EXPECT_FALSE(load_scene(testing::spd_scene("balls.nff")).environment.present());
   EXPECT_FALSE(load_scene(write("box.json", R"({"shapes": [{"type": "sphere", "center": [0, 0, -3], "radius": 1}]})")
