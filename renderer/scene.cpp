@@ -95,7 +95,20 @@ void Scene::gather_emissive_triangles() {
   auto emissive = [&](uint32_t material) {
     return material < materials.size() && materials[material].emission != Rgb(0.0f);
   };
+  // Whether a mesh has an emissive triangle, asked once per mesh: an instanced mesh is
+  // collected once per instance, and 1,000 placements of a dark 871k-triangle mesh would
+  // otherwise test 871 M triangles here.
+  std::vector<int8_t> mesh_emits(meshes.size(), -1);
+  auto emits = [&](const TriangleMesh& mesh) {
+    int8_t& known = mesh_emits[size_t(&mesh - meshes.data())];
+    if (known < 0) {
+      known = mesh.triangle_materials.empty() && emissive(mesh.material);
+      for (size_t t = 0; !known && t < mesh.triangle_materials.size(); ++t) known = emissive(mesh.triangle_materials[t]);
+    }
+    return known == 1;
+  };
   auto collect = [&](uint32_t geometry, const TriangleMesh& mesh, const Affine3* to_world) {
+    if (!emits(mesh)) return;
     for (uint32_t t = 0; t < mesh.triangle_count(); ++t) {
       const uint32_t material = mesh.material_of(t);
       if (!emissive(material)) continue;
