@@ -24,6 +24,7 @@
 #include "apps/validate_command.h"
 #include "io/atomic_file.h"
 #include "io/image_output.h"
+#include "io/oiio_texture.h"
 #include "io/scene_error.h"
 #include "io/scene_loader.h"
 #include "io/spd_generators.h"
@@ -62,6 +63,9 @@ struct SettingOverrides {
   std::optional<double> fov, aperture, focal_distance, dome_tilt;
   // The environment of a file without lights (SceneLoadOptions::default_environment).
   std::optional<std::string> environment;
+  // The texture tile cache's bound (io/oiio_texture.h): a resource of the machine, not a
+  // setting of the image, so neither a scene file nor a job's hash carries it.
+  std::optional<int> texture_cache_mb;
 
   void add_to(CLI::App& app) {
     app.add_option("--width", width, "Image width in pixels (default: the scene's)");
@@ -197,6 +201,12 @@ struct SettingOverrides {
               return "expected studio, none or an image file; no such file: " + text;
             },
             "studio|none|FILE"));
+    app.add_option("--texture-cache-mb", texture_cache_mb,
+                   "Memory for texture tiles, in MB (default: a sixteenth of physical memory, at least 64). "
+                   "Textures are converted once into tiled, MIP-mapped files at their own bit depth, kept in "
+                   "$DURER_TEXTURE_CACHE, else $XDG_CACHE_HOME/durer/textures, else ~/.cache/durer/textures; "
+                   "a render reads the tiles it needs. A smaller cache gives the same image, more slowly")
+        ->check(CLI::Range(1, 1 << 20));
   }
 
   // The overrides that change an image, in one canonical form (a JSON object, keys sorted):
@@ -614,6 +624,8 @@ int main(int argc, char** argv) {
   // reported for that file like a full disk, instead of killing the process mid-batch.
   std::signal(SIGXFSZ, SIG_IGN);
   try {
+    for (const SettingOverrides* o : {&render_overrides, &trace_overrides, &batch_overrides})
+      if (o->texture_cache_mb) set_texture_cache_megabytes(*o->texture_cache_mb);
     if (*render && scene_paths.size() > 1 && !variance_path.empty())
       throw std::invalid_argument("--variance-image takes one scene");
     if (*render && scene_paths.size() > 1 && !tile_spec.empty())

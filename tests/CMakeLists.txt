@@ -33,7 +33,9 @@ function(durer_test name)
     DURER_FSYNC_FAILURE_SHIM="$<TARGET_FILE:durer_fsync_failure_shim>")
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   add_dependencies(${name} durer durer_fsync_failure_shim)
-  gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT ${DURER_TEST_DISCOVERY_TIMEOUT})
+  # The texture files the tests' scenes make go to the build tree, not the user's cache.
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT ${DURER_TEST_DISCOVERY_TIMEOUT}
+    PROPERTIES ENVIRONMENT "DURER_TEXTURE_CACHE=${CMAKE_BINARY_DIR}/texture-cache")
 endfunction()
 
 file(GLOB test_sources CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
