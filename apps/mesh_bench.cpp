@@ -2,6 +2,10 @@
 //   durer-mesh-bench load FILE.ply|.obj   load time, BVH build time, bytes per triangle
 //   durer-mesh-bench grid TRIANGLES       a generated bumpy sphere of about that many
 //                                         triangles, rendered at --size² within peak RSS
+//   durer-mesh-bench textures SCENE       a textured scene rendered at --size² with the texture
+//                                         cache bounded by --texture-cache-mb (default: the
+//                                         machine's): peak RSS and the cache's bytes; one
+//                                         process per bound, since peak RSS is the process's
 // Prints one JSON object per run on standard output.
 #include <sys/resource.h>
 
@@ -16,6 +20,8 @@
 #include "apps/render_assembly.h"
 #include "io/default_view.h"
 #include "io/mesh_file.h"
+#include "io/oiio_texture.h"
+#include "io/scene_loader.h"
 #include "renderer/embree/embree_intersector.h"
 #include "renderer/intersector.h"
 #include "renderer/sample_loop.h"
@@ -71,6 +77,29 @@ size_t buffer_bytes(const Scene& scene) {
   return bytes;
 }
 
+// The texture report: what a textured scene costs with the cache bounded at `cache_mb`
+// (0: durer's default), loaded and rendered as `durer render` would, at size² and spp.
+int report_textures(const std::string& path, int cache_mb, int size, int spp) {
+  if (cache_mb > 0) set_texture_cache_megabytes(cache_mb);
+  nlohmann::json out;
+  out["scene"] = path;
+  out["texture_cache_mb"] = texture_cache_megabytes();
+  const auto load_start = Clock::now();
+  Scene scene = load_scene(path);
+  out["load_s"] = since(load_start);
+  out["peak_rss_mb_after_load"] = peak_rss_mb();
+  scene.settings.width = scene.settings.height = size;
+  scene.settings.samples_per_pixel = spp;
+  const auto backend = make_backend(scene, BackendChoice{});
+  const RenderStats stats = render_scene(scene, *backend, RenderProvenance{}).stats;
+  out["render_size"] = size;
+  out["render_s"] = stats.seconds;
+  out["texture_cache_bytes_after_render"] = texture_cache_bytes_in_use();
+  out["peak_rss_mb"] = peak_rss_mb();
+  std::cout << out.dump(2) << std::endl;
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -90,9 +119,16 @@ int main(int argc, char** argv) {
   size_t triangles = 10'000'000;
   CLI::App* grid = app.add_subcommand("grid", "Generate a mesh, build its BVH and render it");
   grid->add_option("triangles", triangles, "About how many triangles (default 10 M)");
+  std::string textured_scene;
+  int texture_cache_mb = 0;
+  CLI::App* textures = app.add_subcommand("textures", "Render a textured scene with the texture cache bounded");
+  textures->add_option("scene", textured_scene, "Scene file (e.g. a .glb)")->required();
+  textures->add_option("--texture-cache-mb", texture_cache_mb, "The texture cache's bound (default: durer's)")
+      ->check(CLI::Range(1, 1 << 20));
   CLI11_PARSE(app, argc, argv);
 
   TracingThreads tracing(threads);
+  if (*textures) return report_textures(textured_scene, texture_cache_mb, size, spp);
   nlohmann::json out;
   out["threads"] = tracing.thread_count();
   Scene scene;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "io/oiio_texture.h"
+#include "io/scene_loader.h"
 #include "tests/test_support.h"
 
 namespace {
@@ -87,7 +88,7 @@ TEST(TextureFiles, SrgbColourHoldsEveryEightBitCodeWithinItsStatedTolerance) {
   for (int c = 0; c < 256; ++c) {
     const durer::TextureSample v = t->lookup((c % 16 + 0.5f) / 16, (c / 16 + 0.5f) / 16);
     // 16-bit linear: within half a step of 1/65535 (7.6e-6) plus OCIO's curve, against
-    // IEC 61966-2-1 in double. 8-bit linear storage would miss the dark codes by up to 1e-3.
+    // IEC 61966-2-1 in double. 8-bit linear storage would miss the dark codes by up to 2e-3.
     ASSERT_NEAR(v.rgb.x, srgb_to_linear(c / 255.0), 1e-5) << c;
     ASSERT_NEAR(v.rgb.y, srgb_to_linear((255 - c) / 255.0), 1e-5) << c;
   }
@@ -200,6 +201,31 @@ TEST(TextureFiles, AreWrittenOnceUnderTheirImagesHashAndReused) {
   }
   if (old) setenv("DURER_TEXTURE_CACHE", saved.c_str(), 1);
   else unsetenv("DURER_TEXTURE_CACHE");
+}
+
+// A glTF scene rendered with its textures' tiles in a 1 MB cache, which they exceed (the
+// window's 2048 x 2048 JPEGs), and in an unbounded one: the same image, bit for bit.
+TEST(TextureFiles, ARenderWithATinyCacheEqualsTheUnboundedRender) {
+  const std::string path = durer::testing::test_data_dir() + "/gltf/GlassBrokenWindow/GlassBrokenWindow.glb";
+  const int previous = durer::texture_cache_megabytes();
+  auto render = [&](int cache_mb, int64_t& held) {
+    durer::set_texture_cache_megabytes(cache_mb);
+    durer::Scene scene = durer::load_scene(path);
+    scene.settings.width = scene.settings.height = 64;
+    const durer::Film film = durer::testing::render_with_embree(scene, 2);
+    held = durer::texture_cache_bytes_in_use();
+    return film;
+  };
+  int64_t held_small = 0, held_large = 0;
+  const durer::Film small = render(1, held_small);
+  const durer::Film large = render(4096, held_large);
+  durer::set_texture_cache_megabytes(previous);
+  EXPECT_LE(held_small, int64_t(1.5 * 1024 * 1024));
+  EXPECT_GT(held_large, 2 * held_small);  // the render's tiles do not fit in 1 MB
+  ASSERT_EQ(small.pixels().size(), large.pixels().size());
+  size_t different = 0;
+  for (size_t i = 0; i < small.pixels().size(); ++i) different += !(small.pixels()[i] == large.pixels()[i]);
+  EXPECT_EQ(different, 0u);
 }
 
 TEST(TextureCacheOption, BadValuesAreOneLineErrors) {
