@@ -2,6 +2,9 @@
 //   durer-mesh-bench load FILE.ply|.obj   load time, BVH build time, bytes per triangle
 //   durer-mesh-bench grid TRIANGLES       a generated bumpy sphere of about that many
 //                                         triangles, rendered at --size² within peak RSS
+//   durer-mesh-bench instances FILE N     the mesh placed N times on a cubic grid (one BVH, N
+//                                         Embree instances): build time, bytes, peak RSS and
+//                                         rays per second of a --size² render
 //   durer-mesh-bench textures SCENE       a textured scene rendered at --size² with the texture
 //                                         cache bounded by --texture-cache-mb (default: the
 //                                         machine's): peak RSS and the cache's bytes; one
@@ -125,6 +128,10 @@ int main(int argc, char** argv) {
   textures->add_option("scene", textured_scene, "Scene file (e.g. a .glb)")->required();
   textures->add_option("--texture-cache-mb", texture_cache_mb, "The texture cache's bound (default: durer's)")
       ->check(CLI::Range(1, 1 << 20));
+  size_t placements = 1000;
+  CLI::App* instances = app.add_subcommand("instances", "Place a mesh file N times, build and render");
+  instances->add_option("file", file, ".ply or .obj")->required();
+  instances->add_option("count", placements, "How many placements (default 1000)")->check(CLI::Range(1, 1000000));
   CLI11_PARSE(app, argc, argv);
 
   TracingThreads tracing(threads);
@@ -133,7 +140,7 @@ int main(int argc, char** argv) {
   out["threads"] = tracing.thread_count();
   Scene scene;
   const auto load_start = Clock::now();
-  if (*load) {
+  if (*load || *instances) {
     MeshFile mesh = read_mesh_file(file);
     scene.meshes.push_back(triangulate(std::move(mesh.mesh), 0));
     out["mesh"] = file;
@@ -142,6 +149,18 @@ int main(int argc, char** argv) {
     out["mesh"] = "generated bumpy sphere";
   }
   scene.materials.push_back(Material{});
+  if (*instances) {
+    // A cubic grid of placements, 1.25 mesh extents apart, filled row by row.
+    const Bounds3 b = scene.meshes[0].bounds();
+    const Vec3 extent = b.upper - b.lower;
+    const float pitch = 1.25f * std::max({extent.x, extent.y, extent.z});
+    const size_t side = size_t(std::ceil(std::cbrt(double(placements)) - 1e-9));
+    for (size_t i = 0; i < placements; ++i)
+      scene.instances.push_back({0, Affine3::translation(Vec3(float(i % side), float(i / side % side),
+                                                               float(i / (side * side))) * pitch)});
+    out["placements"] = placements;
+    out["triangles_placed"] = double(placements) * double(scene.meshes[0].triangle_count());
+  }
   scene.finalize();
   const double load_seconds = since(load_start);
   EmbreeBuildStats build;
@@ -150,7 +169,7 @@ int main(int argc, char** argv) {
   if (compact == "on") options.compact = EmbreeOptions::Compact::On;
   if (compact == "off") options.compact = EmbreeOptions::Compact::Off;
   const auto intersector = make_embree_intersector(scene, options);
-  const size_t n = scene.primitive_count();
+  const size_t n = scene.meshes[0].triangle_count();
   out["triangles"] = n;
   out["vertices"] = scene.meshes[0].positions.size();
   out["compact"] = choose_compact(options.compact, n);
@@ -163,7 +182,7 @@ int main(int argc, char** argv) {
   out["bvh_peak_bytes_per_triangle"] = double(build.peak_bytes) / double(n);
   out["peak_rss_mb_after_build"] = peak_rss_mb();
 
-  if (*grid || render_loaded) {
+  if (*grid || render_loaded || *instances) {
     const Bounds3 bounds = scene.bounds();
     scene.settings.width = scene.settings.height = size;
     scene.settings.samples_per_pixel = spp;
