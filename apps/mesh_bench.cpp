@@ -1,5 +1,6 @@
 // durer-mesh-bench: the large-mesh figures, as figures rather than timed tests.
-//   durer-mesh-bench load FILE.ply|.obj   load time, BVH build time, bytes per triangle
+//   durer-mesh-bench load FILE            load time and ingest MB/s (.ply, .obj, .gltf, .glb),
+//                                         BVH build time, bytes per triangle
 //   durer-mesh-bench grid TRIANGLES       a generated bumpy sphere of about that many
 //                                         triangles, rendered at --size² within peak RSS
 //   durer-mesh-bench instances FILE N     the mesh placed N times on a cubic grid (one BVH, N
@@ -13,6 +14,7 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <filesystem>
 #include <cmath>
 #include <iostream>
 
@@ -22,6 +24,7 @@
 
 #include "apps/render_assembly.h"
 #include "io/default_view.h"
+#include "io/gltf_reader.h"
 #include "io/mesh_file.h"
 #include "io/oiio_texture.h"
 #include "io/scene_loader.h"
@@ -116,7 +119,7 @@ int main(int argc, char** argv) {
   app.add_option("--bvh-compact", compact, "auto, on or off")->check(CLI::IsMember({"auto", "on", "off"}));
   std::string file;
   CLI::App* load = app.add_subcommand("load", "Load a mesh file and build its BVH");
-  load->add_option("file", file, ".ply or .obj")->required();
+  load->add_option("file", file, ".ply, .obj, .gltf or .glb")->required();
   bool render_loaded = false;
   load->add_flag("--render", render_loaded, "Render it too");
   size_t triangles = 10'000'000;
@@ -140,7 +143,11 @@ int main(int argc, char** argv) {
   out["threads"] = tracing.thread_count();
   Scene scene;
   const auto load_start = Clock::now();
-  if (*load || *instances) {
+  if (*load && is_gltf_file(file)) {
+    // A glTF file's meshes, with its materials and instances (its camera and lights unused).
+    scene = read_gltf_file(file);
+    out["mesh"] = file;
+  } else if (*load || *instances) {
     MeshFile mesh = read_mesh_file(file);
     scene.meshes.push_back(triangulate(std::move(mesh.mesh), 0));
     out["mesh"] = file;
@@ -148,7 +155,7 @@ int main(int argc, char** argv) {
     scene.meshes.push_back(bumpy_sphere(triangles));
     out["mesh"] = "generated bumpy sphere";
   }
-  scene.materials.push_back(Material{});
+  if (scene.materials.empty()) scene.materials.push_back(Material{});
   if (*instances) {
     // A cubic grid of placements, 1.25 mesh extents apart, filled row by row.
     const Bounds3 b = scene.meshes[0].bounds();
@@ -169,11 +176,18 @@ int main(int argc, char** argv) {
   if (compact == "on") options.compact = EmbreeOptions::Compact::On;
   if (compact == "off") options.compact = EmbreeOptions::Compact::Off;
   const auto intersector = make_embree_intersector(scene, options);
-  const size_t n = scene.meshes[0].triangle_count();
+  size_t n = 0, vertices = 0;
+  for (const TriangleMesh& m : scene.meshes) n += m.triangle_count(), vertices += m.positions.size();
   out["triangles"] = n;
-  out["vertices"] = scene.meshes[0].positions.size();
+  out["vertices"] = vertices;
   out["compact"] = choose_compact(options.compact, n);
   out["load_s"] = load_seconds;
+  if (*load) {
+    // Ingest speed: the file's bytes over the load (parse, triangulation and Scene::finalize).
+    const double mb = double(std::filesystem::file_size(file)) / (1024.0 * 1024.0);
+    out["file_mb"] = mb;
+    out["ingest_mb_per_s"] = mb / load_seconds;
+  }
   out["bvh_build_s"] = build.build_seconds;
   out["bvh_build_cpu_s"] = build.cpu_seconds;  // all threads' CPU time: steadier on shared cores
   out["load_plus_build_s"] = load_seconds + build.build_seconds;

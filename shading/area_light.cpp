@@ -80,6 +80,21 @@ AreaLightSampler::AreaLightSampler(const AreaLight& light) : light_(&light), are
 }
 
 bool AreaLightSampler::sample(const Vec3& p, float u1, float u2, LightSample& s) const {
+  if (!sample_deferring_scale(p, u1, u2, s)) return false;
+  apply_deferred_scale(s);
+  return true;
+}
+
+void AreaLightSampler::apply_deferred_scale(LightSample& s) {
+  if (!s.deferred) return;
+  const Rgb scale = s.deferred->scale_at(s.deferred_triangle, s.deferred_b1, s.deferred_b2);
+  s.radiance = s.radiance * scale;
+  s.weight = s.weight * scale;
+  s.deferred = nullptr;
+}
+
+bool AreaLightSampler::sample_deferring_scale(const Vec3& p, float u1, float u2, LightSample& s) const {
+  s.deferred = nullptr;
   const AreaLight& light = *light_;
   switch (light.shape) {
     case AreaLight::Shape::Quad:
@@ -110,9 +125,10 @@ bool AreaLightSampler::sample(const Vec3& p, float u1, float u2, LightSample& s)
       if (!(pdf_area > 0)) return false;
       if (!finish_area_sample(light, p, q, normalize(cross(b - a, c - a)), 1.0f / pdf_area, s)) return false;
       if (tris.varies()) {
-        const Rgb scale = tris.scale_at(i, b1, b2);
-        s.radiance = s.radiance * scale;
-        s.weight = s.weight * scale;
+        s.deferred = &tris;
+        s.deferred_triangle = uint32_t(i);
+        s.deferred_b1 = b1;
+        s.deferred_b2 = b2;
       }
       return true;
     }

@@ -18,6 +18,12 @@ struct LightSample {
   Rgb weight;
   Rgb radiance;  // the emitted radiance at `point` towards the shading point
   float pdf = 0;  // of `direction`, per steradian
+  // Emissive triangles whose emission varies (texture, vertex colour): where the sampler was
+  // asked to defer it, the scale at the sampled point is not yet in weight and radiance, and
+  // these say where to look it up (AreaLightSampler::apply_deferred_scale).
+  const EmissiveTriangles* deferred = nullptr;
+  uint32_t deferred_triangle = 0;
+  float deferred_b1 = 0, deferred_b2 = 0;
 };
 
 // Samples `light` as seen from `shading_point` with (u1, u2) in [0,1)^2. Returns false when
@@ -42,6 +48,12 @@ class AreaLightSampler {
  public:
   explicit AreaLightSampler(const AreaLight& light);
   bool sample(const Vec3& shading_point, float u1, float u2, LightSample& sample) const;
+  // The same sample, with a varying emission's texture lookup left for later: a caller that
+  // tests visibility first (Whitted's shadow rays) then looks up only the samples that count.
+  // The random numbers used, the point and the pdf are those of sample().
+  bool sample_deferring_scale(const Vec3& shading_point, float u1, float u2, LightSample& sample) const;
+  // Multiplies in the scale a deferred sample left out; does nothing for any other sample.
+  static void apply_deferred_scale(LightSample& sample);
   const AreaLight& light() const { return *light_; }
 
  private:

@@ -177,8 +177,10 @@ Rgb WhittedDirectLighting::area_lighting(const Hit& hit, const Material& m, cons
     const bool exact_lit = adaptive && options_.exact_lit_subgrids && light.shape == AreaLight::Shape::Quad &&
                            !(m.ks > 0 && m.shininess > 0);
     auto evaluate = [&](int i, float u1, float u2) {
-      usable[i] = sampler.sample(hit.point, u1, u2, samples[i].sample) && dot(samples[i].sample.direction, viewer_side) > 0 &&
-                  dot(samples[i].sample.direction, n) > 0;
+      // A textured emitter's lookup waits for the shadow ray (contribution() makes it): most
+      // samples of an asset's lamps are hidden or face away.
+      usable[i] = sampler.sample_deferring_scale(hit.point, u1, u2, samples[i].sample) &&
+                  dot(samples[i].sample.direction, viewer_side) > 0 && dot(samples[i].sample.direction, n) > 0;
     };
     // A regular grid's cells are their centres, drawn from nothing: with the closed form they
     // are made as they are evaluated.
@@ -231,7 +233,8 @@ Rgb WhittedDirectLighting::area_lighting(const Hit& hit, const Material& m, cons
     // through those rays, so light sampling adds only the diffuse part (no double count).
     const bool reflections_see_it = light.shape == AreaLight::Shape::Triangles && m.ks > 0;
     auto contribution = [&](int i) {
-      const LightSample& s = samples[i].sample;
+      LightSample& s = samples[i].sample;
+      AreaLightSampler::apply_deferred_scale(s);
       return bsdf.eval(to_viewer, s.direction, reflections_see_it ? kLobeDiffuse : kLobeAll) * s.weight;
     };
     Rgb light_sum(0.0f);   // sum of sample contributions, divided by the count below
