@@ -194,6 +194,7 @@ TracedSample trace_pixel_sample(const Scene& scene, const Intersector& backend, 
     throw std::invalid_argument(fmt::format("pixel ({}, {}) lies outside the camera's image circle", px, py));
   ray.time = c.time;
   context.time = c.time;
+  context.wavelength_u = c.wavelength;
   context.counters.primary = 1;
   TracedSample out;
   tree.kind = RayKind::Primary;

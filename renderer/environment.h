@@ -8,7 +8,11 @@
 //   theta = acos(y)                 (0 at the +Y pole, pi at the -Y pole)
 //   phi   = atan2(x, -z) in [0, 2pi)
 //   u = phi / (2 pi),  v = theta / pi
-// and the image's column u * width, row v * height (row 0 is the top of the image, the +Y pole).
+// The image's texels sit on a grid in (u, v), as in Mitsuba 3's envmap: texel (x, y) at
+//   u = (x + 1/2) / width,  v = y / (height - 1)
+// so the columns wrap around (column 0 follows the last) and the top row is the +Y pole itself,
+// the bottom row the -Y pole. Between texels the radiance is interpolated bilinearly from the
+// four around (u, v). (A one-row image is the same at every v.)
 // Going the other way, d = (sin theta sin phi, cos theta, -sin theta cos phi): the image's left
 // edge (u = 0) looks along -Z, u = 1/4 along +X, the centre (u = 1/2) along +Z, u = 3/4 along -X.
 // Seen from inside the sphere with +Y up, the image therefore reads left to right as it does on
@@ -46,9 +50,16 @@ struct Environment {
     const float* p = &rgb[(size_t(y) * size_t(width) + size_t(x)) * 3];
     return {p[0], p[1], p[2]};
   }
-  // The texel that holds image coordinates (u, v) in [0, 1]^2 (nearest: the image is a
-  // piecewise-constant function on the sphere, the same one the light's sampling follows).
-  void texel_at(float u, float v, int& x, int& y) const;
+  // The four texels around image coordinates (u, v) in [0, 1]^2 on the grid above:
+  // columns x0, x0 + 1 (wrapped) and rows y0, y1, with the weights fx, fy of the second of
+  // each (bilinear interpolation: (1 - fx)(1 - fy) for (x0, y0), ...).
+  struct Cell {
+    int x0, x1, y0, y1;
+    float fx, fy;
+  };
+  Cell cell_at(float u, float v) const;
+  // The bilinearly interpolated texel value at (u, v), not scaled by `intensity`.
+  Rgb lookup(float u, float v) const;
   // The radiance arriving along a ray that leaves the scene in unit world direction w.
   Rgb radiance(const Vec3& w) const;
 };

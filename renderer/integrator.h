@@ -32,6 +32,9 @@ struct SampleContext {
   Pcg32 rng;
   RayCounters counters;
   float time = 0;
+  // The sample value in [0, 1) of the hero wavelength, stratified over the pixel's samples by
+  // the sampler (Sampler::get_wavelength); negative: the integrator draws it from `rng`.
+  float wavelength_u = -1.0f;
 };
 
 class Integrator {

@@ -112,6 +112,9 @@ struct RenderSettings {
   int light_samples = 0;  // > 0: shadow rays per area light for every light, overriding each one's own N
 
   SpectralMode spectral = SpectralMode::Auto;
+  // Spread the hero wavelengths of a pixel's samples over the spectrum (renderer/sampler.h);
+  // false draws each independently, as a baseline for measuring what the strata save.
+  bool stratified_wavelengths = true;
 };
 
 }  // namespace durer

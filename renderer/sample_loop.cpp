@@ -78,11 +78,13 @@ class CameraSampleTracer {
                      SampleCounts& counts)
       : camera_(camera), integrator_(integrator), settings_(settings), moving_(moving), counts_(counts) {}
 
-  // The radiance at film position (fx, fy) of the stream (pixel, key). Non-finite results
+  // The radiance at film position (fx, fy) of the stream (pixel, key), with the hero
+  // wavelength's sample `wavelength_u` (negative: drawn from the stream). Non-finite results
   // are counted and returned as nullopt-like `false`.
-  bool trace(uint64_t pixel, uint64_t key, float fx, float fy, Rgb& value) const {
+  bool trace(uint64_t pixel, uint64_t key, float fx, float fy, Rgb& value, float wavelength_u = -1.0f) const {
     SampleContext context;
     context.rng = Pcg32::for_sample(settings_.seed, pixel, key);
+    context.wavelength_u = wavelength_u;
     const float lu = context.rng.next_float(), lv = context.rng.next_float();
     context.time = moving_ ? context.rng.next_float() : 0.0f;
     Ray ray;
@@ -264,6 +266,7 @@ void sample_uniform(const Camera& camera, const Intersector& intersector, const 
             context.rng = sampler.stream();
             samples[count] = c;
             context.time = c.time;
+            context.wavelength_u = c.wavelength;
             valid[count] = camera.generate_ray(c.film_x, c.film_y, c.lens_u, c.lens_v, rays[count]);
             rays[count].time = c.time;
             // A direction the projection does not cover traces nothing and is black.
@@ -322,6 +325,8 @@ void sample_adaptive_variance(const Camera& camera, const Integrator& integrator
       // Positions from the pixel's (0,2)-sequence: stratified at every sample count,
       // wherever the pixel stops.
       const uint64_t scramble = pixel_scramble(settings.seed, pixel);
+      // Hero wavelengths likewise, from a scrambled radical inverse of the sample's index.
+      const uint64_t wavelengths = wavelength_scramble(settings.seed, pixel);
       double sum = 0, sum2 = 0;
       int n = 0;
       const uint64_t rays_before = counts.rays.total();
@@ -331,7 +336,9 @@ void sample_adaptive_variance(const Camera& camera, const Integrator& integrator
           float dx, dy;
           sobol_02(uint32_t(n), scramble, dx, dy);
           Rgb v;
-          const bool finite = tracer.trace(pixel, uint64_t(n), float(x) + dx, float(y) + dy, v);
+          const float wavelength_u =
+              settings.stratified_wavelengths ? owen_scrambled_radical_inverse(uint32_t(n), wavelengths) : -1.0f;
+          const bool finite = tracer.trace(pixel, uint64_t(n), float(x) + dx, float(y) + dy, v, wavelength_u);
           if (!finite) continue;
           buffer.splat(x, y, float(x) + dx, float(y) + dy, v, 1.0f);
           const double l = luminance(v);

@@ -34,10 +34,11 @@ struct CameraSample {
   float film_x, film_y;
   float lens_u = 0.5f, lens_v = 0.5f;
   float time = 0.0f;
+  float wavelength = -1.0f;  // the hero wavelength's sample, or negative (SampleContext::wavelength_u)
 };
 
 // The camera sample of the pixel sample the sampler has started: film position, then lens,
-// then (when the scene moves) shutter time, drawn in that order. Inline, with the sampler's
+// then (when the scene moves) shutter time, drawn in that order, and the hero wavelength. Inline, with the sampler's
 // concrete type where the caller has it: it runs once per camera sample, and a call returning
 // the struct through memory stalled the loop on the store-to-load forward of its result.
 template <typename S>
@@ -49,6 +50,7 @@ inline CameraSample camera_sample(S& sampler, int x, int y, bool moving) {
   c.film_y = float(y) + dy;
   sampler.get_2d(c.lens_u, c.lens_v);
   if (moving) c.time = sampler.get_1d();
+  c.wavelength = sampler.get_wavelength();
   return c;
 }
 

@@ -11,15 +11,37 @@ namespace durer {
 EnvironmentLight::EnvironmentLight(const Environment& environment) : environment_(environment) {
   if (!environment.has_image()) return;
   const int w = environment.width, h = environment.height;
-  std::vector<float> weights(size_t(w) * size_t(h));
-  for (int y = 0; y < h; ++y) {
-    // The row's solid angle per unit of v goes as sin(theta): without it the poles, which the
-    // image stretches over a whole row, would be drawn as often as the horizon.
-    const float sin_theta = std::sin(kPi * (float(y) + 0.5f) / float(h));
+  cell_rows_ = std::max(1, h - 1);
+  std::vector<float> texel_luminance(size_t(w) * size_t(h));
+  for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
-      weights[size_t(y) * size_t(w) + size_t(x)] = std::max(0.0f, luminance(environment.texel(x, y))) * sin_theta;
+      texel_luminance[size_t(y) * size_t(w) + size_t(x)] = std::max(0.0f, luminance(environment.texel(x, y)));
+  std::vector<float> weights(size_t(w) * size_t(cell_rows_));
+  for (int y = 0; y < cell_rows_; ++y) {
+    // The band's solid angle per unit of v goes as sin(theta): without it the poles, which
+    // the image stretches over a whole row, would be drawn as often as the horizon. The mean
+    // of sin over the band is positive even for the bands that touch a pole.
+    const double theta0 = double(kPi) * double(y) / double(cell_rows_),
+                 theta1 = double(kPi) * double(y + 1) / double(cell_rows_);
+    const float mean_sin = float((std::cos(theta0) - std::cos(theta1)) / (theta1 - theta0));
+    const int y0 = std::min(y, h - 1), y1 = std::min(y + 1, h - 1);
+    for (int x = 0; x < w; ++x) {
+      const int x1 = x + 1 == w ? 0 : x + 1;
+      const float corners = texel_luminance[size_t(y0) * size_t(w) + size_t(x)] +
+                            texel_luminance[size_t(y0) * size_t(w) + size_t(x1)] +
+                            texel_luminance[size_t(y1) * size_t(w) + size_t(x)] +
+                            texel_luminance[size_t(y1) * size_t(w) + size_t(x1)];
+      weights[size_t(y) * size_t(w) + size_t(x)] = 0.25f * corners * mean_sin;
+    }
   }
-  distribution_ = PiecewiseConstant2D(weights, w, h);
+  distribution_ = PiecewiseConstant2D(weights, w, cell_rows_);
+}
+
+float EnvironmentLight::cell_s(float u) const {
+  // The cells start half a texel in: at the first column's centre.
+  float s = u - 0.5f / float(environment_.width);
+  if (s < 0) s += 1.0f;
+  return s < 1.0f ? s : 0.0f;
 }
 
 std::optional<LightLiSample> EnvironmentLight::sample_li(const Vec3& p, float u1, float u2) const {
@@ -31,8 +53,10 @@ std::optional<LightLiSample> EnvironmentLight::sample_li(const Vec3& p, float u1
     s.pdf = 1.0f / (4.0f * kPi);
   } else {
     if (!(distribution_.integral() > 0)) return std::nullopt;
-    float u, v, pdf_uv;
-    distribution_.sample(u1, u2, u, v, pdf_uv);
+    float cs, v, pdf_uv;
+    distribution_.sample(u1, u2, cs, v, pdf_uv);
+    float u = cs + 0.5f / float(environment_.width);
+    if (u >= 1.0f) u -= 1.0f;
     const float sin_theta = std::sin(kPi * v);
     if (!(pdf_uv > 0) || !(sin_theta > 0)) return std::nullopt;
     s.wi = normalize(environment_.to_world.vector(environment_uv_to_direction(u, v)));
@@ -58,8 +82,9 @@ float EnvironmentLight::pdf_escaped(const Vec3& w) const {
   environment_direction_to_uv(local, u, v);
   const float sin_theta = std::sqrt(std::max(0.0f, 1.0f - local.y * local.y));
   if (!(sin_theta > 0)) return 0.0f;
-  int x, y;
-  environment_.texel_at(u, v, x, y);
+  const int width = environment_.width;
+  const int x = std::clamp(int(cell_s(u) * float(width)), 0, width - 1);
+  const int y = std::clamp(int(v * float(cell_rows_)), 0, cell_rows_ - 1);
   return distribution_.pdf(x, y) / (2.0f * kPi * kPi * sin_theta);
 }
 

@@ -5,15 +5,18 @@
 // A constant environment draws directions uniformly over the sphere (pdf 1 / 4 pi). An image is
 // importance-sampled by luminance x sin(theta) with a piecewise-constant 2D distribution over
 // (u, v) (pbrt-v4 §A.5, PiecewiseConstant2D: the marginal over rows, then the conditional within
-// the row), theta at the centre of each texel's row. A point (u, v) drawn with density p(u, v)
-// becomes a direction with density p(u, v) / (2 pi^2 sin theta) per steradian, theta of the
-// direction itself (dw = 2 pi^2 sin theta du dv): pdf_escaped is exact for what sample_li draws.
+// the row). A point (u, v) drawn with density p(u, v) becomes a direction with density
+// p(u, v) / (2 pi^2 sin theta) per steradian, theta of the direction itself
+// (dw = 2 pi^2 sin theta du dv): pdf_escaped is exact for what sample_li draws.
 //
-// Lookups are nearest-texel, in escaped() as in the distribution: radiance and pdf are the same
-// piecewise-constant function of the texel, so an importance-sampled estimate of a texel's light
-// carries no fireflies from interpolation. (Mitsuba 3 interpolates bilinearly; images of
-// environments smoother than a texel agree, a low-resolution map seen in a mirror shows its
-// texels here.)
+// The radiance is interpolated bilinearly between texels, as Mitsuba 3's envmap does
+// (renderer/environment.h's grid), so the sky seen directly or in a mirror is smooth and the
+// same as Mitsuba's pixel by pixel. The distribution's cells are the squares between four
+// texels, each weighted by the exact integral of the interpolated luminance over it (the mean
+// of its four corners) times the mean of sin(theta) over its band of rows: it is positive
+// wherever the interpolated radiance is, so the estimate stays unbiased, and close to
+// proportional to it, so the noise stays low. (Mitsuba samples the bilinear patch itself;
+// a cell here is drawn in proportion to what it holds, uniformly within it.)
 #pragma once
 
 #include <optional>
@@ -42,7 +45,11 @@ class EnvironmentLight final : public Light {
 
  private:
   const Environment& environment_;
-  PiecewiseConstant2D distribution_;  // images only: luminance x sin(theta) per texel
+  // The distribution's (s, t) of image coordinates (u, v): cell (x, y) of the distribution is
+  // the square between texel columns x, x + 1 and rows y, y + 1.
+  float cell_s(float u) const;
+  PiecewiseConstant2D distribution_;  // images only: luminance x sin(theta) per cell
+  int cell_rows_ = 1;                 // rows of cells: height - 1 (1 for a one-row image)
 };
 
 }  // namespace durer

@@ -66,9 +66,12 @@ struct SpectralLanes {
       white[i] = up.white_illuminant(l);
     }
   }
-  // The sample's wavelengths, drawn first from its stream.
+  // The sample's wavelengths: from the sampler's value, stratified over the pixel's samples
+  // where it gave one, else from the stream. The stream's first value is drawn either way, so
+  // every later dimension is the same with and without strata.
   static SpectralLanes for_sample(SampleContext& context) {
-    return SpectralLanes(SampledWavelengths::sample(context.rng.next_float()));
+    const float drawn = context.rng.next_float();
+    return SpectralLanes(SampledWavelengths::sample(context.wavelength_u >= 0 ? context.wavelength_u : drawn));
   }
   static Spectrum uniform(float v) { return SampledSpectrum(v); }
   Spectrum reflectance(const Rgb& rgb) const {

@@ -85,12 +85,14 @@ double chi2_critical_at_1_percent(double df) {
 }
 
 // Pearson's chi^2 of sample_li's directions against pdf_escaped, over a (u, v) grid of
-// `bins_u` x `bins_v` cells computed from the direction by this file's own mapping. Each cell's
-// expected count integrates pdf_escaped over it (midpoint rule on kSub^2 sub-cells, with
-// dw = 2 pi^2 sin(theta) du dv). Cells with fewer than 5 expected are pooled.
+// `bins_u` x `bins_v` cells computed from the direction by this file's own mapping. The density
+// over (u, v), pdf_escaped x 2 pi^2 sin(theta) (dw = 2 pi^2 sin(theta) du dv), is constant over
+// each of the light's cells, the squares between four texels (renderer/environment.h's grid:
+// columns at (x + 1/2) / width, rows at y / (height - 1)); each bin's expected count is that
+// density at the middle of each piece the cell edges cut the bin into, times the piece's area:
+// exact. Cells with fewer than 5 expected are pooled.
 void expect_samples_follow_pdf(const EnvironmentLight& light, const Environment& env, int bins_u, int bins_v,
                                int samples, uint64_t seed) {
-  constexpr int kSub = 8;
   std::vector<double> observed(size_t(bins_u) * size_t(bins_v), 0.0), expected(observed.size(), 0.0);
   Pcg32 rng(seed, 1);
   int drawn = 0;
@@ -104,15 +106,27 @@ void expect_samples_follow_pdf(const EnvironmentLight& light, const Environment&
     observed[size_t(b) * size_t(bins_u) + size_t(a)] += 1;
   }
   EXPECT_EQ(drawn, samples) << "every sample of a non-black environment is a direction";
-  const double du = 1.0 / (bins_u * kSub), dv = 1.0 / (bins_v * kSub);
+  // The edges of the light's cells, and of the bins, in u and in v.
+  auto cuts = [](double lo, double hi, const std::vector<double>& edges) {
+    std::vector<double> c{lo};
+    for (const double e : edges)
+      if (e > lo && e < hi) c.push_back(e);
+    c.push_back(hi);
+    return c;
+  };
+  std::vector<double> u_edges, v_edges;
+  for (int x = 0; x < env.width; ++x) u_edges.push_back((x + 0.5) / env.width);
+  for (int y = 0; y < env.height; ++y) v_edges.push_back(double(y) / (env.height - 1));
   for (int b = 0; b < bins_v; ++b)
     for (int a = 0; a < bins_u; ++a) {
+      const std::vector<double> us = cuts(double(a) / bins_u, double(a + 1) / bins_u, u_edges),
+                                vs = cuts(double(b) / bins_v, double(b + 1) / bins_v, v_edges);
       double p = 0;
-      for (int j = 0; j < kSub; ++j)
-        for (int i = 0; i < kSub; ++i) {
-          const double u = (a * kSub + i + 0.5) * du, v = (b * kSub + j + 0.5) * dv;
+      for (size_t j = 0; j + 1 < vs.size(); ++j)
+        for (size_t i = 0; i + 1 < us.size(); ++i) {
+          const double u = 0.5 * (us[i] + us[i + 1]), v = 0.5 * (vs[j] + vs[j + 1]);
           const Vec3 w = env.to_world.vector(direction_of(u, v));
-          p += light.pdf_escaped(w) * 2 * kPiD * kPiD * std::sin(kPiD * v) * du * dv;
+          p += light.pdf_escaped(w) * 2 * kPiD * kPiD * std::sin(kPiD * v) * (us[i + 1] - us[i]) * (vs[j + 1] - vs[j]);
         }
       expected[size_t(b) * size_t(bins_u) + size_t(a)] = p * drawn;
     }
@@ -152,38 +166,65 @@ void expect_rgb_near(const Rgb& actual, const Rgb& expected, float tolerance) {
 
 // --- The mapping ---
 
+// Where texel (x, y) of a width x height image sits, by renderer/environment.h's grid
+// (Mitsuba 3's envmap): u = (x + 1/2) / width, v = y / (height - 1).
+Vec3 texel_direction(int x, int y, int width, int height) {
+  return direction_of((x + 0.5) / width, double(y) / (height - 1));
+}
+
 TEST(EnvironmentMapping, the_top_row_is_up_and_the_left_edge_looks_along_minus_z) {
   const Environment e = labelled(8, 4);
   // +Y: row 0. -Y: the last row.
-  EXPECT_EQ(e.radiance(Vec3(0, 1, 0)).y, 0.0f);
-  EXPECT_EQ(e.radiance(Vec3(0, -1, 0)).y, 3.0f);
-  // Around the horizon (rows 1 and 2 meet there: just above it), Mitsuba's envmap order:
-  // u = 0 along -Z, 1/4 along +X, 1/2 along +Z, 3/4 along -X.
-  const float up = 0.01f;
-  EXPECT_EQ(e.radiance(normalize(Vec3(0.01f, up, -1))).x, 0.0f);
-  EXPECT_EQ(e.radiance(normalize(Vec3(1, up, 0.01f))).x, 2.0f);
-  EXPECT_EQ(e.radiance(normalize(Vec3(-0.01f, up, 1))).x, 4.0f);
-  EXPECT_EQ(e.radiance(normalize(Vec3(-1, up, -0.01f))).x, 6.0f);
-  EXPECT_EQ(e.radiance(normalize(Vec3(1, up, 0.01f))).y, 1.0f);
-  EXPECT_EQ(e.radiance(normalize(Vec3(1, -up, 0.01f))).y, 2.0f);
+  EXPECT_NEAR(e.radiance(Vec3(0, 1, 0)).y, 0.0f, 1e-5f);
+  EXPECT_NEAR(e.radiance(Vec3(0, -1, 0)).y, 3.0f, 1e-5f);
+  // Just above the horizon, Mitsuba's envmap order: u = 0 along -Z, 1/4 along +X, 1/2 along
+  // +Z, 3/4 along -X. Column x sits at u = (x + 1/2) / 8, so u = 1/4 is between columns 1
+  // and 2, and u = 0 between the last column and the first (the image wraps around).
+  const float up = 1e-3f;
+  EXPECT_NEAR(e.radiance(normalize(Vec3(0, up, -1))).x, 3.5f, 1e-3f);
+  EXPECT_NEAR(e.radiance(normalize(Vec3(1, up, 0))).x, 1.5f, 1e-3f);
+  EXPECT_NEAR(e.radiance(normalize(Vec3(0, up, 1))).x, 3.5f, 1e-3f);
+  EXPECT_NEAR(e.radiance(normalize(Vec3(-1, up, 0))).x, 5.5f, 1e-3f);
+  // Rows 1 and 2 sit at v = 1/3 and 2/3: the horizon is half-way.
+  EXPECT_NEAR(e.radiance(Vec3(1, 0, 0)).y, 1.5f, 1e-3f);
+  EXPECT_NEAR(e.radiance(texel_direction(2, 1, 8, 4)).y, 1.0f, 1e-3f);
+  EXPECT_NEAR(e.radiance(texel_direction(2, 2, 8, 4)).y, 2.0f, 1e-3f);
 }
 
-TEST(EnvironmentMapping, every_texel_centre_looks_up_its_own_texel) {
+TEST(EnvironmentMapping, every_texel_looks_up_its_own_value_and_the_mapping_inverts) {
   const Environment e = labelled(64, 32);
-  for (int y = 0; y < e.height; ++y)
+  // The pole rows are one direction each (every texel of row 0 sits at +Y): skipped.
+  for (int y = 1; y + 1 < e.height; ++y)
     for (int x = 0; x < e.width; ++x) {
-      const Vec3 w = direction_of((x + 0.5) / e.width, (y + 0.5) / e.height);
+      const Vec3 w = texel_direction(x, y, e.width, e.height);
       const Rgb c = e.radiance(w);
-      ASSERT_EQ(c.x, float(x)) << "texel " << x << ", " << y;
-      ASSERT_EQ(c.y, float(y)) << "texel " << x << ", " << y;
+      ASSERT_NEAR(c.x, float(x), 2e-3f) << "texel " << x << ", " << y;
+      ASSERT_NEAR(c.y, float(y), 2e-3f) << "texel " << x << ", " << y;
       // The renderer's own inverse mapping agrees with this file's.
       float u, v;
       environment_direction_to_uv(w, u, v);
       ASSERT_NEAR(u, (x + 0.5) / e.width, 1e-5);
-      ASSERT_NEAR(v, (y + 0.5) / e.height, 1e-5);
+      ASSERT_NEAR(v, double(y) / (e.height - 1), 1e-5);
       const Vec3 back = environment_uv_to_direction(u, v);
       ASSERT_NEAR(length(back - w), 0.0f, 1e-5f);
     }
+}
+
+TEST(EnvironmentMapping, a_two_by_one_map_reads_the_mean_of_its_texels_at_their_boundary) {
+  Environment e;
+  e.width = 2;
+  e.height = 1;
+  e.rgb = {1.0f, 2.0f, 4.0f, 3.0f, 6.0f, 0.0f};
+  const Rgb mean(2.0f, 4.0f, 2.0f);
+  for (const double v : {0.1, 0.5, 0.9}) {
+    // Texel centres at u = 1/4 and 3/4; boundaries at u = 1/2 and (wrapping) u = 0.
+    expect_rgb_near(e.radiance(direction_of(0.25, v)), Rgb(1, 2, 4), 1e-4f);
+    expect_rgb_near(e.radiance(direction_of(0.75, v)), Rgb(3, 6, 0), 1e-4f);
+    expect_rgb_near(e.radiance(direction_of(0.5, v)), mean, 1e-4f);
+    expect_rgb_near(e.radiance(direction_of(0.999999, v)), mean, 1e-4f);
+    // A quarter of the way from one centre to the next: linear, not the nearest texel.
+    expect_rgb_near(e.radiance(direction_of(0.375, v)), Rgb(1.5f, 3.0f, 3.0f), 1e-4f);
+  }
 }
 
 TEST(EnvironmentMapping, the_rotation_turns_the_image_into_the_world) {
@@ -191,11 +232,13 @@ TEST(EnvironmentMapping, the_rotation_turns_the_image_into_the_world) {
   e.intensity = 2;
   // +90 degrees about X: env +Y goes to world +Z (a Z-up scene), env -Z to world +Y.
   e.to_world = rotation_about(Vec3(1, 0, 0), 90);
-  EXPECT_EQ(e.radiance(Vec3(0, 0, 1)).y, 0.0f);                           // the top row is up
-  EXPECT_EQ(e.radiance(Vec3(0, 0, -1)).y, 2.0f * 3.0f);                   // the bottom row is down
-  EXPECT_EQ(e.radiance(normalize(Vec3(0.01f, 1, 0.01f))).x, 0.0f);        // u = 0 along world +Y
-  EXPECT_EQ(e.radiance(normalize(Vec3(1, -0.01f, 0.01f))).x, 2.0f * 2.0f); // u = 1/4 along +X
-  EXPECT_EQ(e.radiance(normalize(Vec3(-0.01f, -1, 0.01f))).x, 2.0f * 4.0f);
+  EXPECT_NEAR(e.radiance(Vec3(0, 0, 1)).y, 0.0f, 2e-3f);         // the top row is up
+  EXPECT_NEAR(e.radiance(Vec3(0, 0, -1)).y, 2.0f * 3.0f, 2e-3f);  // the bottom row is down
+  // Column 0 just left of world +Y (u = 1/16), column 2 just past world +X (u = 5/16).
+  EXPECT_NEAR(e.radiance(e.to_world.vector(texel_direction(0, 1, 8, 4))).x, 0.0f, 1e-3f);
+  EXPECT_NEAR(e.radiance(e.to_world.vector(texel_direction(2, 1, 8, 4))).x, 2.0f * 2.0f, 1e-3f);
+  EXPECT_NEAR(e.radiance(normalize(Vec3(1, 0, 0))).x, 2.0f * 1.5f, 1e-3f);  // u = 1/4: columns 1 and 2
+  EXPECT_NEAR(e.radiance(normalize(Vec3(0, -1, 0))).x, 2.0f * 3.5f, 1e-3f);  // u = 1/2: columns 3 and 4
 }
 
 TEST(EnvironmentLight, a_sample_carries_the_radiance_and_pdf_of_its_direction_at_infinity) {
@@ -222,14 +265,14 @@ TEST(EnvironmentLight, the_sun_texel_is_drawn_towards_where_the_rotation_puts_it
   Environment e = gradient_with_sun();
   e.to_world = rotation_about(Vec3(1, 0, 0), 90);
   const EnvironmentLight light(e);
-  const Vec3 sun = e.to_world.vector(direction_of((7 + 0.5) / 32.0, (4 + 0.5) / 16.0));
+  const Vec3 sun = e.to_world.vector(texel_direction(7, 4, 32, 16));
   Pcg32 rng(9, 9);
   int near_sun = 0, n = 20000;
   for (int i = 0; i < n; ++i) {
     const auto s = light.sample_li(Vec3(0.0f), rng.next_float(), rng.next_float());
-    // A texel spans 11.25 degrees each way: within 12 degrees of its centre is inside it or
-    // beside it.
-    if (s && dot(s->wi, sun) > std::cos(12.0 * kPiD / 180)) ++near_sun;
+    // The sun's interpolated light fills the four cells around its texel, one texel (11.25
+    // degrees of longitude, 12 of latitude) each way: within 16 degrees of it.
+    if (s && dot(s->wi, sun) > std::cos(16.0 * kPiD / 180)) ++near_sun;
   }
   // The sun carries most of the luminance x sin(theta) weight.
   EXPECT_GT(near_sun, n / 2);
@@ -326,23 +369,19 @@ TEST(EnvironmentLight, a_constant_environment_gives_an_upward_plane_the_irradian
   ::testing::Test::RecordProperty("irradiance_over_pi_L", std::to_string(sum[2] / kSamples / expected[2]));
 }
 
-// The same estimate under the image, importance-sampled, against the exact integral: texel by
-// texel, L times the integral of cos over the texel (fine quadrature).
+// The same estimate under the image, importance-sampled, against the exact integral of the
+// interpolated radiance times cos (fine midpoint quadrature over (u, v)).
 TEST(EnvironmentLight, importance_sampled_irradiance_under_an_image_matches_quadrature) {
   const Environment e = gradient_with_sun();
   const EnvironmentLight light(e);
   const Vec3 n = normalize(Vec3(0.3f, 1, -0.2f));  // env +Y is up
   double exact = 0;
-  constexpr int kSub = 32;
-  for (int y = 0; y < e.height; ++y)
-    for (int x = 0; x < e.width; ++x) {
-      const double lum = luminance(e.texel(x, y));
-      for (int j = 0; j < kSub; ++j)
-        for (int i = 0; i < kSub; ++i) {
-          const double u = (x + (i + 0.5) / kSub) / e.width, v = (y + (j + 0.5) / kSub) / e.height;
-          const double c = std::max(0.0f, dot(direction_of(u, v), n));
-          exact += lum * c * 2 * kPiD * kPiD * std::sin(kPiD * v) / (double(e.width) * e.height * kSub * kSub);
-        }
+  constexpr int kU = 2048, kV = 1024;
+  for (int j = 0; j < kV; ++j)
+    for (int i = 0; i < kU; ++i) {
+      const double u = (i + 0.5) / kU, v = (j + 0.5) / kV;
+      const double c = std::max(0.0f, dot(direction_of(u, v), n));
+      exact += luminance(e.lookup(float(u), float(v))) * c * 2 * kPiD * kPiD * std::sin(kPiD * v) / (double(kU) * kV);
     }
   constexpr int kSamples = 400'000;
   double sum = 0, sum2 = 0;
@@ -356,6 +395,49 @@ TEST(EnvironmentLight, importance_sampled_irradiance_under_an_image_matches_quad
   const double mean = sum / kSamples, sigma = std::sqrt((sum2 / kSamples - mean * mean) / kSamples);
   EXPECT_NEAR(mean, exact, 4 * sigma + 1e-3 * exact) << "sigma " << sigma;
   ::testing::Test::RecordProperty("irradiance_relative_error", std::to_string((mean - exact) / exact));
+}
+
+// E[L / pdf] over the sphere, importance-sampled, against the exact integral of the bilinear
+// map, in closed form: over u the interpolant of a row integrates to the mean R_j of its
+// texels; between rows j and j + 1 (v_j = j / (H - 1), spacing dv) it is linear in v, so band j
+// gives 2 pi^2 [R_j S0 + (R_j+1 - R_j) S1 / dv] with S0 = the integral of sin(pi v) over the
+// band and S1 = that of (v - v_j) sin(pi v).
+TEST(EnvironmentLight, the_mean_of_radiance_over_pdf_is_the_exact_integral_of_the_bilinear_map) {
+  for (const bool sun : {true, false}) {
+    Environment e = gradient_with_sun(24, 12);
+    if (!sun)
+      for (int c = 0; c < 3; ++c) e.rgb[(size_t(4) * 24 + 7) * 3 + size_t(c)] = 0.5f;
+    const EnvironmentLight light(e);
+    const int w = e.width, h = e.height;
+    const double dv = 1.0 / (h - 1);
+    double exact[3] = {0, 0, 0};
+    for (int c = 0; c < 3; ++c)
+      for (int j = 0; j + 1 < h; ++j) {
+        double r0 = 0, r1 = 0;
+        for (int x = 0; x < w; ++x) r0 += e.texel(x, j)[c] / w, r1 += e.texel(x, j + 1)[c] / w;
+        const double v0 = j * dv, v1 = (j + 1) * dv;
+        const double s0 = (std::cos(kPiD * v0) - std::cos(kPiD * v1)) / kPiD;
+        const double s1 = -dv * std::cos(kPiD * v1) / kPiD + (std::sin(kPiD * v1) - std::sin(kPiD * v0)) / (kPiD * kPiD);
+        exact[c] += 2 * kPiD * kPiD * (r0 * s0 + (r1 - r0) * s1 / dv);
+      }
+    constexpr int kSamples = 400'000;
+    double sum[3] = {0, 0, 0}, sum2[3] = {0, 0, 0};
+    Pcg32 rng(29, sun ? 1 : 2);
+    for (int i = 0; i < kSamples; ++i) {
+      const auto s = light.sample_li(Vec3(0.0f), rng.next_float(), rng.next_float());
+      ASSERT_TRUE(s);
+      for (int c = 0; c < 3; ++c) {
+        const double f = s->L[c] / s->pdf;
+        sum[c] += f, sum2[c] += f * f;
+      }
+    }
+    for (int c = 0; c < 3; ++c) {
+      const double mean = sum[c] / kSamples, sigma = std::sqrt((sum2[c] / kSamples - mean * mean) / kSamples);
+      EXPECT_NEAR(mean, exact[c], 4 * sigma) << (sun ? "with" : "without") << " the sun, channel " << c;
+      ::testing::Test::RecordProperty(std::string(sun ? "sun" : "sky") + "_z" + std::to_string(c),
+                                      std::to_string((mean - exact[c]) / sigma));
+    }
+  }
 }
 
 TEST(EnvironmentLight, a_black_environment_draws_nothing) {
