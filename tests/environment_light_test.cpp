@@ -440,6 +440,32 @@ TEST(EnvironmentLight, the_mean_of_radiance_over_pdf_is_the_exact_integral_of_th
   }
 }
 
+// The sampling must reach every direction the interpolated radiance lights: one bright texel
+// in a black map lights the four cells around it, up to the next texel each way, and the pdf
+// must be positive over all of them, and zero beyond them (on their edges, where the radiance
+// has fallen to 0, it may be either).
+TEST(EnvironmentLight, the_pdf_is_positive_wherever_the_interpolated_radiance_is) {
+  Environment e;
+  e.width = 16;
+  e.height = 9;
+  e.rgb.assign(size_t(e.width) * size_t(e.height) * 3, 0.0f);
+  for (int c = 0; c < 3; ++c) e.rgb[(size_t(3) * 16 + 5) * 3 + size_t(c)] = 1.0f;
+  const EnvironmentLight light(e);
+  int lit = 0;
+  for (int j = 1; j < 400; ++j)
+    for (int i = 0; i < 800; ++i) {
+      const double u = (i + 0.5) / 800, v = j / 400.0;
+      const Vec3 w = direction_of(u, v);
+      const bool bright = max_component(e.radiance(w)) > 0;
+      lit += bright;
+      if (bright) ASSERT_GT(light.pdf_escaped(w), 0.0f) << "u " << u << ", v " << v;
+      // Texel (5, 3) sits at u = 5.5/16, v = 3/8: its cells span a texel each way.
+      const bool near = u >= 4.5 / 16 - 1e-6 && u <= 6.5 / 16 + 1e-6 && v >= 2 / 8.0 - 1e-6 && v <= 4 / 8.0 + 1e-6;
+      if (!near) ASSERT_EQ(light.pdf_escaped(w), 0.0f) << "u " << u << ", v " << v;
+    }
+  EXPECT_GT(lit, 0);
+}
+
 TEST(EnvironmentLight, a_black_environment_draws_nothing) {
   Environment e = gradient_with_sun();
   std::fill(e.rgb.begin(), e.rgb.end(), 0.0f);
