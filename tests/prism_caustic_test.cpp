@@ -113,8 +113,13 @@ std::optional<double> landing(const Layout& l, int entry, double n, double* beam
 double predicted_position(const Layout& l, double n, double* beam_width = nullptr) {
   std::optional<double> found;
   int faces = 0;
-  for (int entry = 0; entry < 3; ++entry)
-    if (const std::optional<double> s = landing(l, entry, n, beam_width)) found = s, ++faces;
+  for (int entry = 0; entry < 3; ++entry) {
+    double width = 0;
+    if (const std::optional<double> s = landing(l, entry, n, &width)) {
+      found = s, ++faces;
+      if (beam_width) *beam_width = width;
+    }
+  }
   EXPECT_EQ(faces, 1) << "faces whose central ray reaches the wall at n = " << n;
   return found.value_or(0.0);
 }
