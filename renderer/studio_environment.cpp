@@ -31,7 +31,9 @@ Environment studio_environment(const Vec3& up, float intensity, int width) {
   const Vec3 box = environment_uv_to_direction(0.375f, 0.25f);  // 45 degrees up
   for (int y = 0; y < e.height; ++y)
     for (int x = 0; x < e.width; ++x) {
-      const Vec3 d = environment_uv_to_direction((float(x) + 0.5f) / float(e.width), (float(y) + 0.5f) / float(e.height));
+      // Texel (x, y) sits at u = (x + 1/2) / width, v = y / (height - 1), as the lookup's
+      // bilinear grid places texels (renderer/environment.cpp, Mitsuba 3's envmap).
+      const Vec3 d = environment_uv_to_direction((float(x) + 0.5f) / float(e.width), float(y) / float(e.height - 1));
       // Elevation's sine: 1 at the zenith, 0 at the horizon, -1 at the nadir.
       const float h = d.y;
       float value = h >= 0 ? 0.6f + 0.4f * std::sqrt(h) : 0.6f - 0.45f * std::sqrt(-h);
