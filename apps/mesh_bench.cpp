@@ -135,6 +135,8 @@ int main(int argc, char** argv) {
   CLI::App* instances = app.add_subcommand("instances", "Place a mesh file N times, build and render");
   instances->add_option("file", file, ".ply or .obj")->required();
   instances->add_option("count", placements, "How many placements (default 1000)")->check(CLI::Range(1, 1000000));
+  bool copies = false;
+  instances->add_flag("--copies", copies, "Copy the mesh instead (N meshes moved into place), for comparison");
   CLI11_PARSE(app, argc, argv);
 
   TracingThreads tracing(threads);
@@ -162,10 +164,18 @@ int main(int argc, char** argv) {
     const Vec3 extent = b.upper - b.lower;
     const float pitch = 1.25f * std::max({extent.x, extent.y, extent.z});
     const size_t side = size_t(std::ceil(std::cbrt(double(placements)) - 1e-9));
-    for (size_t i = 0; i < placements; ++i)
-      scene.instances.push_back({0, Affine3::translation(Vec3(float(i % side), float(i / side % side),
-                                                               float(i / (side * side))) * pitch)});
+    if (copies) scene.meshes.reserve(placements);
+    for (size_t i = 0; i < placements; ++i) {
+      const Affine3 place = Affine3::translation(Vec3(float(i % side), float(i / side % side), float(i / (side * side))) * pitch);
+      if (!copies) {
+        scene.instances.push_back({0, place});
+        continue;
+      }
+      TriangleMesh& copy = i == 0 ? scene.meshes[0] : scene.meshes.emplace_back(scene.meshes[0]);
+      for (Vec3& p : copy.positions) p = place.point(p);
+    }
     out["placements"] = placements;
+    out["copies"] = copies;
     out["triangles_placed"] = double(placements) * double(scene.meshes[0].triangle_count());
   }
   scene.finalize();
