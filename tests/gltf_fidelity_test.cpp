@@ -481,49 +481,29 @@ TEST(GltfCulling, ASingleSidedOpaqueMaterialHasNoHolesAndShadowRaysAskForAnyHit)
   }
 }
 
-TEST(GltfEmissiveTexture, BlackTexelsAreNoLightAndTheLitPartMatchesLambertsFormula) {
-  // A 2 × 1 quad of four triangles under an emissive texture white on its left half, black on
-  // its right, facing down at height 1 over a point of a diffuse floor. The light keeps only
-  // the left triangles, sampled by power; the path tracer's irradiance at the floor point
-  // (NEE and BSDF hits weighed by MIS) is Lambert's polygon formula for the left half.
-  const fs::path dir = durer::testing::temporary_folder("emissive-texture");
-  write_ppm(dir / "emit.ppm", 2, 1, {255, 255, 255, 0, 0, 0});
-  GltfBuilder b;
-  // Light: x in [−1, 1], y in [−0.5, 0.5], z = 1, wound to face −z; left half x < 0.
-  // Each half has its own four vertices, so that no coordinate is shared across the edge.
-  const std::vector<float> light = {-1, -0.5f, 1, -1, 0.5f, 1, 0, 0.5f, 1, 0, -0.5f, 1,
-                                    0,  -0.5f, 1, 0,  0.5f, 1, 1, 0.5f, 1, 1, -0.5f, 1};
-  const std::vector<float> light_uv = {0.02f, 0.5f, 0.02f, 0.5f, 0.48f, 0.5f, 0.48f, 0.5f,
-                                       0.52f, 0.5f, 0.52f, 0.5f, 0.98f, 0.5f, 0.98f, 0.5f};
-  const std::vector<uint32_t> light_idx = {0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
-  const std::vector<float> floor = {-20, -20, 0, 20, -20, 0, 20, 20, 0, -20, 20, 0};
-  const std::vector<uint32_t> floor_idx = {0, 1, 2, 0, 2, 3};
-  b.doc["meshes"] = {
-      {{"primitives", {{{"attributes", {{"POSITION", b.floats(light, "VEC3", 3)}, {"TEXCOORD_0", b.floats(light_uv, "VEC2", 2)}}},
-                        {"indices", b.indices(light_idx)}, {"material", 0}}}}},
-      {{"primitives", {{{"attributes", {{"POSITION", b.floats(floor, "VEC3", 3)}}}, {"indices", b.indices(floor_idx)}, {"material", 1}}}}}};
-  b.doc["materials"] = {
-      {{"emissiveFactor", {2.0, 2.0, 2.0}}, {"emissiveTexture", {{"index", 0}}},
-       {"pbrMetallicRoughness", {{"baseColorFactor", {0.0, 0.0, 0.0, 1.0}}}}},
-      {{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.5, 0.5, 1.0}}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}}};
-  b.doc["textures"] = {{{"source", 0}, {"sampler", 0}}};
-  b.doc["samplers"] = {{{"magFilter", 9728}, {"minFilter", 9728}}};
-  b.doc["images"] = {{{"uri", "emit.ppm"}}};
-  b.doc["nodes"] = {{{"mesh", 0}}, {{"mesh", 1}}};
-  b.doc["scenes"] = {{{"nodes", {0, 1}}}};
-  Scene scene = durer::read_gltf_file(b.write(dir / "emissive.gltf"));
-  scene.point_lights.clear();
-  scene.background = Rgb(0.0f);  // no sky light: the emitter alone
-  // A Lambert floor, so that the closed form holds (glTF's base adds a 4% specular layer).
-  scene.materials[1].model = durer::MaterialModel::Diffuse;
-  scene.materials[1].from_pbr = false;
-  scene.materials[1].color = Rgb(0.5f);
-  ASSERT_EQ(scene.area_lights.size(), 1u);
-  const durer::EmissiveTriangles& tris = *scene.area_lights[0].triangles;
-  EXPECT_EQ(tris.size(), 2u) << "the black half is no light";
-  EXPECT_NEAR(tris.total_area, 1.0f, 1e-6);
+// The emissive tests' light: a 2 × 1 quad at z = 1, x in [−1, 1], y in [−0.5, 0.5], wound to
+// face −z, each half with its own four vertices (no coordinate shared across the edge), and a
+// floor far beyond it.
+const std::vector<float> kTwoHalves = {-1, -0.5f, 1, -1, 0.5f, 1, 0, 0.5f, 1, 0, -0.5f, 1,
+                                       0,  -0.5f, 1, 0,  0.5f, 1, 1, 0.5f, 1, 1, -0.5f, 1};
+const std::vector<uint32_t> kTwoHalvesIndices = {0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
+const std::vector<float> kFloor = {-20, -20, 0, 20, -20, 0, 20, 20, 0, -20, 20, 0};
+const std::vector<uint32_t> kFloorIndices = {0, 1, 2, 0, 2, 3};
 
-  // The floor point under the light's centre, seen straight down by a narrow camera.
+// The path-traced radiance (NEE and BSDF hits weighed by MIS, 40,000 samples) of the floor
+// point under the light's centre, seen straight down by a narrow camera, with the floor made
+// a Lambert surface of albedo 0.5 (glTF's base adds a 4% specular layer) and nothing else
+// lighting it; and Lambert's polygon formula for the left half, per unit radiance, times 0.5/π.
+struct UnderTheLight {
+  Rgb radiance;
+  float left_half_per_unit_radiance;
+};
+UnderTheLight render_under_the_light(Scene& scene, uint32_t floor_material) {
+  scene.point_lights.clear();
+  scene.background = Rgb(0.0f);
+  scene.materials[floor_material].model = durer::MaterialModel::Diffuse;
+  scene.materials[floor_material].from_pbr = false;
+  scene.materials[floor_material].color = Rgb(0.5f);
   scene.camera.from = {0, 0, 0.5f};
   scene.camera.at = {0, 0, 0};
   scene.camera.up = {0, 1, 0};
@@ -537,34 +517,60 @@ TEST(GltfEmissiveTexture, BlackTexelsAreNoLightAndTheLitPartMatchesLambertsFormu
   durer::RenderStats stats;
   const durer::Film film = durer::render_image(scene, *intersector, path, scene.settings, stats);
   const Vec3 left[4] = {{-1, -0.5f, 1}, {-1, 0.5f, 1}, {0, 0.5f, 1}, {0, -0.5f, 1}};
-  const float irradiance_per_radiance = durer::polygon_irradiance(left, 4, {0, 0, 0}, {0, 0, 1}, {0, 0, 1});
-  const float expected = 0.5f / float(M_PI) * 2.0f * irradiance_per_radiance;
+  return {film.at(0, 0), 0.5f / float(M_PI) * durer::polygon_irradiance(left, 4, {0, 0, 0}, {0, 0, 1}, {0, 0, 1})};
+}
+
+TEST(GltfEmissiveTexture, BlackTexelsAreNoLightAndTheLitPartMatchesLambertsFormula) {
+  // The two-halves light under an emissive texture white on its left half, black on its
+  // right, over a point of a diffuse floor. The light keeps only the left triangles, sampled
+  // by power; the path tracer's irradiance at the floor point is Lambert's polygon formula for
+  // the left half.
+  const fs::path dir = durer::testing::temporary_folder("emissive-texture");
+  write_ppm(dir / "emit.ppm", 2, 1, {255, 255, 255, 0, 0, 0});
+  GltfBuilder b;
+  const std::vector<float> light_uv = {0.02f, 0.5f, 0.02f, 0.5f, 0.48f, 0.5f, 0.48f, 0.5f,
+                                       0.52f, 0.5f, 0.52f, 0.5f, 0.98f, 0.5f, 0.98f, 0.5f};
+  b.doc["meshes"] = {
+      {{"primitives", {{{"attributes", {{"POSITION", b.floats(kTwoHalves, "VEC3", 3)}, {"TEXCOORD_0", b.floats(light_uv, "VEC2", 2)}}},
+                        {"indices", b.indices(kTwoHalvesIndices)}, {"material", 0}}}}},
+      {{"primitives", {{{"attributes", {{"POSITION", b.floats(kFloor, "VEC3", 3)}}}, {"indices", b.indices(kFloorIndices)}, {"material", 1}}}}}};
+  b.doc["materials"] = {
+      {{"emissiveFactor", {2.0, 2.0, 2.0}}, {"emissiveTexture", {{"index", 0}}},
+       {"pbrMetallicRoughness", {{"baseColorFactor", {0.0, 0.0, 0.0, 1.0}}}}},
+      {{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.5, 0.5, 1.0}}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}}};
+  b.doc["textures"] = {{{"source", 0}, {"sampler", 0}}};
+  b.doc["samplers"] = {{{"magFilter", 9728}, {"minFilter", 9728}}};
+  b.doc["images"] = {{{"uri", "emit.ppm"}}};
+  b.doc["nodes"] = {{{"mesh", 0}}, {{"mesh", 1}}};
+  b.doc["scenes"] = {{{"nodes", {0, 1}}}};
+  Scene scene = durer::read_gltf_file(b.write(dir / "emissive.gltf"));
+  ASSERT_EQ(scene.area_lights.size(), 1u);
+  const durer::EmissiveTriangles& tris = *scene.area_lights[0].triangles;
+  EXPECT_EQ(tris.size(), 2u) << "the black half is no light";
+  EXPECT_NEAR(tris.total_area, 1.0f, 1e-6);
+  const UnderTheLight got = render_under_the_light(scene, 1);
+  const float expected = 2.0f * got.left_half_per_unit_radiance;
   // The estimate's standard error at 40,000 samples is under 0.5% here; 4σ.
-  EXPECT_NEAR(film.at(0, 0).x, expected, 0.02f * expected);
+  EXPECT_NEAR(got.radiance.x, expected, 0.02f * expected);
 }
 
 TEST(GltfVertexColour, AnUnlitMaterialEmitsItsBaseColourTimesColor0AndItsLightCarriesIt) {
-  // The emissive test's 2 × 1 light, unlit, with COLOR_0 (1, 0.5, 0.25) on the left half's
-  // vertices and black on the right's: the light keeps the left triangles only, a camera ray
-  // sees base × COLOR_0, and the floor's path-traced irradiance (NEE carrying the vertex
-  // colour, BSDF hits weighed by the same per-triangle pdf) is Lambert's polygon formula for
-  // the left half, channel by channel.
+  // The two-halves light, unlit, with COLOR_0 (1, 0.5, 0.25) on the left half's vertices and
+  // black on the right's: the light keeps the left triangles only, a camera ray sees base ×
+  // COLOR_0, and the floor's path-traced irradiance (NEE carrying the vertex colour, BSDF hits
+  // weighed by the same per-triangle pdf) is Lambert's polygon formula for the left half,
+  // channel by channel.
   const fs::path dir = durer::testing::temporary_folder("unlit-colour");
   GltfBuilder b;
-  const std::vector<float> light = {-1, -0.5f, 1, -1, 0.5f, 1, 0, 0.5f, 1, 0, -0.5f, 1,
-                                    0,  -0.5f, 1, 0,  0.5f, 1, 1, 0.5f, 1, 1, -0.5f, 1};
   std::vector<float> colours;
   for (int v = 0; v < 8; ++v) {
     const std::vector<float> c = v < 4 ? std::vector<float>{1.0f, 0.5f, 0.25f, 1.0f} : std::vector<float>{0, 0, 0, 1};
     colours.insert(colours.end(), c.begin(), c.end());
   }
-  const std::vector<uint32_t> light_idx = {0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
-  const std::vector<float> floor = {-20, -20, 0, 20, -20, 0, 20, 20, 0, -20, 20, 0};
-  const std::vector<uint32_t> floor_idx = {0, 1, 2, 0, 2, 3};
   b.doc["meshes"] = {
-      {{"primitives", {{{"attributes", {{"POSITION", b.floats(light, "VEC3", 3)}, {"COLOR_0", b.floats(colours, "VEC4", 4)}}},
-                        {"indices", b.indices(light_idx)}, {"material", 0}}}}},
-      {{"primitives", {{{"attributes", {{"POSITION", b.floats(floor, "VEC3", 3)}}}, {"indices", b.indices(floor_idx)}, {"material", 1}}}}}};
+      {{"primitives", {{{"attributes", {{"POSITION", b.floats(kTwoHalves, "VEC3", 3)}, {"COLOR_0", b.floats(colours, "VEC4", 4)}}},
+                        {"indices", b.indices(kTwoHalvesIndices)}, {"material", 0}}}}},
+      {{"primitives", {{{"attributes", {{"POSITION", b.floats(kFloor, "VEC3", 3)}}}, {"indices", b.indices(kFloorIndices)}, {"material", 1}}}}}};
   b.doc["materials"] = {
       {{"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.8, 0.8, 1.0}}}}, {"extensions", {{"KHR_materials_unlit", json::object()}}}},
       {{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.5, 0.5, 1.0}}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}}};
@@ -572,12 +578,6 @@ TEST(GltfVertexColour, AnUnlitMaterialEmitsItsBaseColourTimesColor0AndItsLightCa
   b.doc["nodes"] = {{{"mesh", 0}}, {{"mesh", 1}}};
   b.doc["scenes"] = {{{"nodes", {0, 1}}}};
   Scene scene = durer::read_gltf_file(b.write(dir / "unlit.gltf"));
-  scene.point_lights.clear();
-  scene.background = Rgb(0.0f);
-  scene.materials[1].model = durer::MaterialModel::Diffuse;
-  scene.materials[1].from_pbr = false;
-  scene.materials[1].color = Rgb(0.5f);
-  scene.finalize();
   ASSERT_EQ(scene.area_lights.size(), 1u);
   const durer::EmissiveTriangles& tris = *scene.area_lights[0].triangles;
   EXPECT_EQ(tris.size(), 2u) << "the black half is no light";
@@ -589,26 +589,12 @@ TEST(GltfVertexColour, AnUnlitMaterialEmitsItsBaseColourTimesColor0AndItsLightCa
   EXPECT_NEAR(emission.y, 0.4f, 1e-5);
   EXPECT_NEAR(emission.z, 0.2f, 1e-5);
 
-  scene.camera.from = {0, 0, 0.5f};
-  scene.camera.at = {0, 0, 0};
-  scene.camera.up = {0, 1, 0};
-  scene.camera.fov_degrees = 0.01f;
-  scene.settings.width = scene.settings.height = 1;
-  scene.settings.samples_per_pixel = 40000;
-  scene.settings.max_depth = 1;
-  durer::TracingThreads threads(0);
-  const auto intersector = durer::make_embree_intersector(scene);
-  durer::PathIntegrator path(scene, *intersector, durer::PathOptions::from(scene.settings));
-  durer::RenderStats stats;
-  const durer::Film film = durer::render_image(scene, *intersector, path, scene.settings, stats);
-  const Vec3 left[4] = {{-1, -0.5f, 1}, {-1, 0.5f, 1}, {0, 0.5f, 1}, {0, -0.5f, 1}};
-  const float irradiance_per_radiance = durer::polygon_irradiance(left, 4, {0, 0, 0}, {0, 0, 1}, {0, 0, 1});
-  const Rgb got = film.at(0, 0);
+  const UnderTheLight got = render_under_the_light(scene, 1);
   const float channel[3] = {0.8f, 0.4f, 0.2f};
   for (int c = 0; c < 3; ++c) {
-    const float expected = 0.5f / float(M_PI) * channel[c] * irradiance_per_radiance;
+    const float expected = channel[c] * got.left_half_per_unit_radiance;
     // The standard error at 40,000 samples is under 0.5% (as in the emissive test); 4σ.
-    EXPECT_NEAR(got[c], expected, 0.02f * expected) << "channel " << c;
+    EXPECT_NEAR(got.radiance[c], expected, 0.02f * expected) << "channel " << c;
   }
 }
 
