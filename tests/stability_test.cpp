@@ -376,9 +376,26 @@ TEST(DeepRecursion, a_path_at_the_depth_limit_needs_no_stack_in_proportion_to_it
     outcome.secondary_in_tree = traced.counters.secondary;
     outcome.tree_height = tree.height();
   };
+  // 64 KB of stack for the tracing itself. glibc carves the static TLS of every loaded
+  // library out of a thread's stack and refuses (EINVAL) a stack smaller than it; that TLS
+  // depends on the machine (OpenBLAS, which libgdal can bring in through OpenImageIO, takes
+  // 60 KB), so the smallest stack this process accepts is found first and 64 KB added to it.
+  const auto starts_with = [](size_t bytes) {
+    pthread_attr_t probe;
+    pthread_attr_init(&probe);
+    pthread_t t;
+    const bool ok = pthread_attr_setstacksize(&probe, bytes) == 0 &&
+                    pthread_create(&t, &probe, [](void*) -> void* { return nullptr; }, nullptr) == 0;
+    if (ok) pthread_join(t, nullptr);
+    pthread_attr_destroy(&probe);
+    return ok;
+  };
+  size_t least = 16 * 1024;
+  while (!starts_with(least) && least < 16 * 1024 * 1024) least += 4 * 1024;
+  ASSERT_TRUE(starts_with(least)) << "no thread starts with a stack of up to 16 MB";
   pthread_attr_t attr;
   pthread_attr_init(&attr);
-  ASSERT_EQ(pthread_attr_setstacksize(&attr, 64 * 1024), 0);
+  ASSERT_EQ(pthread_attr_setstacksize(&attr, least + 64 * 1024), 0);
   pthread_t thread;
   ASSERT_EQ(pthread_create(
                 &thread, &attr,
