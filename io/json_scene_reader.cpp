@@ -234,9 +234,10 @@ Material read_typed_material(const Reader& r, const json& j, const std::string& 
     m.color = read_reflectance(r, j, "reflectance", Rgb(0.5f));
     m.kd = 1;
   } else if (type == "conductor") {
-    check_material_keys(r, j, type, {"alpha", "roughness", "eta", "k", "f0", "emission"});
+    check_material_keys(r, j, type, {"alpha", "roughness", "eta", "k", "f0", "energy_compensation", "emission"});
     m.model = MaterialModel::Conductor;
     m.microfacet_alpha = read_microfacet_alpha(r, j);
+    m.energy_compensation = r.boolean(j, "energy_compensation", false);
     if (j.contains("f0") && (j.contains("eta") || j.contains("k"))) r.fail("f0", "give \"f0\" or \"eta\" and \"k\", not both");
     Rgb f0(1.0f);
     if (j.contains("eta") || j.contains("k")) {
@@ -260,12 +261,13 @@ Material read_typed_material(const Reader& r, const json& j, const std::string& 
     m.shininess = m.glossy_exponent;
   } else if (type == "dielectric") {
     check_material_keys(r, j, type, {"ior", "alpha", "roughness", "thin", "transmission_color", "dispersion",
-                                     "absorption", "attenuation_color", "attenuation_distance"});
+                                     "absorption", "attenuation_color", "attenuation_distance", "energy_compensation"});
     m.model = MaterialModel::Dielectric;
     m.ior = r.real(j, "ior", 1.5f);
     if (!(m.ior > 0)) r.fail("ior", "must be positive");
     m.microfacet_alpha = read_microfacet_alpha(r, j);
     m.thin_walled = r.boolean(j, "thin", false);
+    m.energy_compensation = r.boolean(j, "energy_compensation", false);
     if (m.thin_walled && m.microfacet_alpha > 0) r.fail("thin", "a thin dielectric is smooth (alpha 0)");
     m.transmission_color = read_reflectance(r, j, "transmission_color", Rgb(1.0f));
     read_dispersion_and_absorption(r, j, m);

@@ -51,6 +51,7 @@ Material Material::at(const SurfaceAttributes& a) const {
   Material r;
   r.model = model;
   r.microfacet_alpha = microfacet_alpha;
+  r.energy_compensation = energy_compensation;
   r.complex_ior = complex_ior;
   r.conductor_eta = conductor_eta;
   r.conductor_k = conductor_k;

@@ -126,6 +126,9 @@ struct Material {
   // Mitsuba 3's `alpha` (0: smooth). Conductors: the complex index eta + i k per channel
   // when `complex_ior`, else Schlick's approximation with F0 = specular_color.
   float microfacet_alpha = 0.0f;
+  // Conductor, Dielectric: Turquin 2019's multiple-scattering energy compensation of the rough
+  // lobes (shading/bsdfs.h). Off by default, as in Mitsuba 3, pbrt-v4 and Blender's GGX.
+  bool energy_compensation = false;
   bool complex_ior = false;
   Rgb conductor_eta{0, 0, 0}, conductor_k{0, 0, 0};
 

@@ -6,6 +6,8 @@ add_library(durer_shading STATIC
   lights.cpp
   material_bsdf.cpp
   microfacet.cpp
+  microfacet_albedo.cpp
+  microfacet_albedo_tables.cpp
   path_integrator.cpp
   piecewise_constant.cpp
   shadow_rays.cpp

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "renderer/sampling.h"
+#include "shading/microfacet_albedo.h"
 #include "shading/optics.h"
 #include "shading/spectrum.h"
 
@@ -134,6 +135,22 @@ std::optional<BSDFSample> LambertBSDF::sample(const Vec3& wo, float, float u1, f
 
 // ---- Conductor ----
 
+ConductorBSDF::ConductorBSDF(const Frame& frame, float alpha_x, float alpha_y, const ConductorFresnel& fresnel,
+                             bool energy_compensation)
+    : frame_(frame),
+      distribution_(alpha_x, alpha_y),
+      fresnel_(fresnel),
+      compensate_(energy_compensation && !distribution_.effectively_smooth()),
+      f0_(compensate_ ? fresnel(1.0f) : Rgb(1.0f)) {}
+
+Rgb ConductorBSDF::compensation(float cos_o) const {
+  if (!compensate_) return Rgb(1.0f);
+  const float alpha = std::sqrt(distribution_.alpha_x() * distribution_.alpha_y());
+  const float e = microfacet_albedo::conductor(cos_o, alpha);
+  if (!(e > 0)) return Rgb(1.0f);
+  return Rgb(1.0f) + f0_ * ((1.0f - e) / e);
+}
+
 uint8_t ConductorBSDF::lobes() const {
   return kLobeReflection | (distribution_.effectively_smooth() ? kLobeSpecular : kLobeGlossy);
 }
@@ -148,7 +165,7 @@ Rgb ConductorBSDF::eval(const Vec3& wo_world, const Vec3& wi_world, uint8_t whic
   const Vec3 wm = h / len;
   // D G2 F / (4 cos_o cos_i), times cos_i.
   const float value = distribution_.D(wm) * distribution_.G2(wo, wi) / (4.0f * wo.z);
-  const Rgb f = fresnel_(dot(wo, wm)) * value;
+  const Rgb f = fresnel_(dot(wo, wm)) * compensation(wo.z) * value;
   return is_finite(f) ? f : Rgb(0.0f);
 }
 
@@ -184,7 +201,7 @@ std::optional<BSDFSample> ConductorBSDF::sample(const Vec3& wo_world, float, flo
   // eval / pdf = F G2 / G1(wo) = F (1 + Lambda_o) / (1 + Lambda_o + Lambda_i), with D and the
   // Jacobian cancelled (Heitz 2018, §4).
   const float lo = distribution_.lambda(wo), li = distribution_.lambda(frame_.to_local(s.wi));
-  s.weight = fresnel_(c) * ((1.0f + lo) / (1.0f + lo + li));
+  s.weight = fresnel_(c) * compensation(wo.z) * ((1.0f + lo) / (1.0f + lo + li));
   s.lobe = kLobeReflection | kLobeGlossy;
   return checked(s);
 }
@@ -192,13 +209,20 @@ std::optional<BSDFSample> ConductorBSDF::sample(const Vec3& wo_world, float, flo
 // ---- Dielectric ----
 
 DielectricBSDF::DielectricBSDF(const Frame& frame, float eta, float alpha, const Rgb& transmission_tint, bool thin,
-                               Transport transport)
+                               Transport transport, bool energy_compensation)
     : frame_(frame),
       eta_(std::isfinite(eta) && eta > 0 ? eta : 1.0f),
       distribution_(alpha, alpha),
       tint_(transmission_tint),
       thin_(thin),
-      transport_(transport) {}
+      transport_(transport),
+      compensate_(energy_compensation) {}
+
+float DielectricBSDF::compensation(const Vec3& wo) const {
+  if (!compensate_ || is_delta()) return 1.0f;
+  const float e = microfacet_albedo::dielectric(std::fabs(wo.z), distribution_.alpha_x(), wo.z > 0 ? eta_ : 1.0f / eta_);
+  return e > 0 ? 1.0f / e : 1.0f;
+}
 
 uint8_t DielectricBSDF::lobes() const {
   if (is_delta()) {
@@ -261,7 +285,7 @@ Rgb DielectricBSDF::eval_local(const Vec3& wo, const Vec3& wi, uint8_t which) co
   float value;
   if (wo.z * wi.z > 0) {
     if (!includes(which, kLobeGlossy, kLobeReflection)) return Rgb(0.0f);
-    value = D * G * F / (4.0f * std::fabs(wo.z));  // Walter et al. 2007, eq. 20, times |cos_i|
+    value = D * G * F / (4.0f * std::fabs(wo.z)) * compensation(wo);  // Walter et al. 2007, eq. 20, times |cos_i|
     return std::isfinite(value) ? Rgb(value) : Rgb(0.0f);
   }
   if (!includes(which, kLobeGlossy, kLobeTransmission)) return Rgb(0.0f);
@@ -271,7 +295,7 @@ Rgb DielectricBSDF::eval_local(const Vec3& wo, const Vec3& wi, uint8_t which) co
   const float denom = (a + b / eta_p) * (a + b / eta_p);
   value = D * G * (1.0f - F) * std::fabs(a * b) / (std::fabs(wo.z) * denom);
   if (transport_ == Transport::Radiance) value /= eta_p * eta_p;
-  const Rgb f = tint_ * value;
+  const Rgb f = tint_ * (value * compensation(wo));
   return is_finite(f) ? f : Rgb(0.0f);
 }
 

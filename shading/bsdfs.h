@@ -73,19 +73,29 @@ class LambertBSDF final : public BSDF {
 // eq. 20; Heitz 2014), sampled by the visible normals (Heitz 2018). A mirror (one delta lobe of
 // reflectance F(cos theta_o)) when the roughness is effectively smooth (alpha < 1e-3).
 // frame.n lies on wo's side; nothing for wo or wi on or below the surface.
+// With energy_compensation, the rough lobe is scaled by Turquin 2019's 1 + F0 (1 − E) / E,
+// E = E(cos theta_o, alpha) the albedo of the lobe with F = 1 (shading/microfacet_albedo.h)
+// and F0 = F(1), so that a conductor with F = 1 reflects all the light it receives at every
+// roughness; an anisotropic surface reads E at alpha = sqrt(alpha_x alpha_y). Off, it is the
+// single-scattering model of Mitsuba 3, pbrt-v4 and Blender's GGX.
 class ConductorBSDF final : public BSDF {
  public:
-  ConductorBSDF(const Frame& frame, float alpha_x, float alpha_y, const ConductorFresnel& fresnel)
-      : frame_(frame), distribution_(alpha_x, alpha_y), fresnel_(fresnel) {}
+  ConductorBSDF(const Frame& frame, float alpha_x, float alpha_y, const ConductorFresnel& fresnel,
+                bool energy_compensation = false);
   uint8_t lobes() const override;
   Rgb eval(const Vec3& wo, const Vec3& wi, uint8_t which = kLobeAll) const override;
   std::optional<BSDFSample> sample(const Vec3& wo, float uc, float u1, float u2) const override;
   float pdf(const Vec3& wo, const Vec3& wi) const override;
 
  private:
+  // The multiple-scattering scale at cos theta_o (1 without compensation).
+  Rgb compensation(float cos_o) const;
+
   Frame frame_;
   TrowbridgeReitz distribution_;
   ConductorFresnel fresnel_;
+  bool compensate_;
+  Rgb f0_;
 };
 
 // An interface between two dielectrics (glass, water). frame.n is the surface's FRONT
@@ -101,10 +111,16 @@ class ConductorBSDF final : public BSDF {
 //   faces; light passes through undeviated and the reflectance is the sum over internal
 //   reflections, R' = R + T² R / (1 − R²), T' = 1 − R' (pbrt-v4's ThinDielectricBxDF).
 // Transmitted light is multiplied by transmission_tint (each time it crosses the surface).
+// With energy_compensation, the rough lobes (reflection and refraction alike) are divided by
+// E(|cos theta_o|, alpha, eta_o), the total albedo R + T of this interface seen from wo's side
+// (eta_o the index beyond over the index on wo's side; Turquin 2019, §3.3): an interface of
+// non-absorbing glass then reflects and transmits all the energy it receives (Transport::
+// Importance; with radiance scaling, all the radiance of a uniform environment) at every
+// roughness. Off, it is the single-scattering model of Mitsuba 3, pbrt-v4 and Blender.
 class DielectricBSDF final : public BSDF {
  public:
   DielectricBSDF(const Frame& frame, float eta, float alpha, const Rgb& transmission_tint = Rgb(1.0f),
-                 bool thin = false, Transport transport = Transport::Radiance);
+                 bool thin = false, Transport transport = Transport::Radiance, bool energy_compensation = false);
   uint8_t lobes() const override;
   Rgb eval(const Vec3& wo, const Vec3& wi, uint8_t which = kLobeAll) const override;
   std::optional<BSDFSample> sample(const Vec3& wo, float uc, float u1, float u2) const override;
@@ -121,6 +137,8 @@ class DielectricBSDF final : public BSDF {
   // eval and pdf of the rough lobes for local-frame directions.
   Rgb eval_local(const Vec3& wo, const Vec3& wi, uint8_t which) const;
   float pdf_local(const Vec3& wo, const Vec3& wi) const;
+  // The multiple-scattering scale of the rough lobes for wo (1 without compensation).
+  float compensation(const Vec3& wo) const;
 
   Frame frame_;
   float eta_;
@@ -128,6 +146,7 @@ class DielectricBSDF final : public BSDF {
   Rgb tint_;
   bool thin_;
   Transport transport_;
+  bool compensate_;
 };
 
 // glTF 2.0's metallic-roughness material as the specification's Appendix B defines it:

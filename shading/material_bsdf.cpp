@@ -32,11 +32,13 @@ const BSDF& make_bsdf(const Material& m, const Hit& hit, const Vec3& wo, float e
     case MaterialModel::Conductor: {
       const ConductorFresnel fresnel = m.complex_ior ? ConductorFresnel::complex_index(m.conductor_eta, m.conductor_k)
                                                      : ConductorFresnel::schlick(m.specular_color);
-      return storage.emplace<ConductorBSDF>(Frame::from_normal(n), m.microfacet_alpha, m.microfacet_alpha, fresnel);
+      return storage.emplace<ConductorBSDF>(Frame::from_normal(n), m.microfacet_alpha, m.microfacet_alpha, fresnel,
+                                            m.energy_compensation);
     }
     case MaterialModel::Dielectric:
       return storage.emplace<DielectricBSDF>(Frame::from_normal(front_normal(hit)), eta, m.microfacet_alpha,
-                                             m.transmission_color, m.thin_walled);
+                                             m.transmission_color, m.thin_walled, Transport::Radiance,
+                                             m.energy_compensation);
     case MaterialModel::Gltf: {
       const MetallicRoughness& p = m.pbr;
       const GltfLayers::Factors& layers = m.layers.factors;

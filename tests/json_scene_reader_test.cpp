@@ -441,6 +441,19 @@ TEST(JsonSceneReader, typed_materials_read_their_parameters) {
     expect_vec_eq(m.specular_color, {0.9f, 0.6f, 0.3f});
   }
   {
+    // Multiple-scattering compensation: off unless asked for, on conductors and dielectrics.
+    EXPECT_FALSE(only_material(read_json_scene(with_material(R"({"type": "conductor", "roughness": 0.5})"), "s.json"))
+                     .energy_compensation);
+    EXPECT_TRUE(only_material(read_json_scene(
+                                  with_material(R"({"type": "conductor", "roughness": 0.5, "energy_compensation": true})"),
+                                  "s.json"))
+                    .energy_compensation);
+    EXPECT_TRUE(only_material(read_json_scene(
+                                  with_material(R"({"type": "dielectric", "alpha": 0.4, "energy_compensation": true})"),
+                                  "s.json"))
+                    .energy_compensation);
+  }
+  {
     const durer::Material m = only_material(read_json_scene(
         with_material(R"({"type": "dielectric", "ior": 1.33, "alpha": 0.1, "attenuation_color": 0.5, "attenuation_distance": 2})"), "s.json"));
     EXPECT_EQ(m.model, durer::MaterialModel::Dielectric);
@@ -470,6 +483,10 @@ TEST(JsonSceneReader, bad_material_parameters_name_the_key) {
   expect_error_at_path(with_material(R"({"type": "diffuse", "roughnes": 0.5})"), "scene.materials.m.roughnes", "unknown parameter");
   expect_error_at_path(with_material(R"({"type": "gltf", "metallic": 2})"), "scene.materials.m.metallic", "[0, 1]");
   expect_error_at_path(with_material(R"({"type": "diffuse", "reflectance": "red"})"), "scene.materials.m.reflectance", "expected");
+  expect_error_at_path(with_material(R"({"type": "conductor", "energy_compensation": 1})"),
+                       "scene.materials.m.energy_compensation", "expected true or false");
+  expect_error_at_path(with_material(R"({"type": "diffuse", "energy_compensation": true})"),
+                       "scene.materials.m.energy_compensation", "unknown parameter");
 }
 
 }  // namespace

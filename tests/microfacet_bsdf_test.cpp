@@ -187,6 +187,12 @@ std::vector<SamplingCase> sampling_cases() {
   for (float alpha : {0.05f, 0.2f, 0.5f, 1.0f})
     add("dielectric_alpha_" + std::to_string(int(alpha * 100)), dielectric_wo,
         [alpha] { return std::make_unique<DielectricBSDF>(kFrame, 1.5f, alpha); });
+  // With multiple-scattering compensation: the same sampling, the weight scaled with eval.
+  add("conductor_gold_compensated_alpha_70", reflect_wo,
+      [] { return std::make_unique<ConductorBSDF>(kFrame, 0.7f, 0.7f, kGold, true); });
+  add("dielectric_compensated_alpha_60", dielectric_wo, [] {
+    return std::make_unique<DielectricBSDF>(kFrame, 1.5f, 0.6f, Rgb(1.0f), false, Transport::Radiance, true);
+  });
   add("dielectric_bubble_alpha_30", {0.7f, -0.6f},
       [] { return std::make_unique<DielectricBSDF>(kFrame, 1.0f / 1.33f, 0.3f, Rgb(0.9f, 0.8f, 0.7f)); });
   const std::vector<float> gltf_wo = {0.8f, 0.1f};

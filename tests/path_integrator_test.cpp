@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "renderer/camera.h"
 #include "renderer/dispersion.h"
@@ -263,6 +264,46 @@ TEST(PathIntegrator, glass_and_mirror_spheres_in_a_uniform_environment_return_it
       for (int c = 0; c < 3; ++c) EXPECT_NEAR(e.mean[c], scene.background[c], 0.01f * scene.background[c]) << c;
     }
   }
+}
+
+// The white furnace of a rough dielectric: a closed sphere of clear rough glass in a uniform
+// environment returns the environment when multiple scattering is compensated (Turquin 2019,
+// shading/microfacet_albedo.h), within 0.5%. Each estimate has a standard error below 0.125%,
+// so 0.5% is 4 of them for an unbiased renderer (a false failure with probability 6e-5). The
+// tables' interpolation error (up to 0.22% per surface event in tests/
+// microfacet_energy_test.cpp) adds up over a path's events: measured at this seed, alpha 1
+// returns 1.0038 ± 0.0012 through the sphere's centre, a margin of 1 standard error.
+// Single scattering loses light at every rough crossing and reflection: it returns less.
+TEST(PathIntegrator, rough_glass_sphere_with_energy_compensation_returns_a_uniform_environment) {
+  for (const float alpha : {0.3f, 1.0f})
+    for (const bool compensated : {true, false}) {
+      Scene scene;
+      Material m;
+      m.model = MaterialModel::Dielectric;
+      m.transmittance = 1;
+      m.ior = 1.5f;
+      m.kd = 0;
+      m.microfacet_alpha = alpha;
+      m.energy_compensation = compensated;
+      scene.materials.push_back(m);
+      scene.spheres.push_back({{0, 0, 0}, 1.0f, 0, false});
+      scene.background = Rgb(1.0f);
+      scene.finalize();
+      TracingThreads threads(1);
+      const auto intersector = make_embree_intersector(scene);
+      const PathIntegrator path(scene, *intersector, deep_paths());
+      for (const Vec3& origin : {Vec3(0.2f, 0.1f, 5), Vec3(0.85f, 0, 5)}) {
+        const Estimate e = estimate(path, ray_from(origin, {0, 0, -1}), compensated ? 1000000 : 20000);
+        std::printf("[ measured ] rough glass sphere alpha %.1f %s, ray at x %.2f: %.4f ± %.4f\n", alpha,
+                    compensated ? "compensated" : "single scattering", origin.x, e.mean.y, e.standard_error.y);
+        if (compensated) {
+          EXPECT_NEAR(e.mean.y, 1.0f, 0.005f) << alpha << " " << origin.x;
+          EXPECT_LT(e.standard_error.y, 0.00125f);
+        } else {
+          EXPECT_LT(e.mean.y, 1.0f - 4 * e.standard_error.y) << alpha << " " << origin.x;
+        }
+      }
+    }
 }
 
 TEST(PathIntegrator, environment_light_is_sampled_with_mis_without_bias) {
