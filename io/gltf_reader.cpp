@@ -462,8 +462,6 @@ class MaterialReader {
       m.two_sided_emission = g.doubleSided;
       unlit_phong(m);
     }
-    if (can_transmit && !m.thin_walled && (lf.has_clearcoat() || lf.has_sheen() || lf.has_iridescence()))
-      warn_once("clearcoat, sheen and iridescence are not rendered on refracting (volume) glass");
 
     if (g.alphaMode == "MASK") {
       m.alpha_mode = AlphaMode::Mask;

@@ -360,7 +360,7 @@ std::optional<BSDFSample> DielectricBSDF::sample(const Vec3& wo_world, float uc,
 // ---- glTF 2.0 metallic-roughness ----
 
 GltfBSDF::GltfBSDF(const Frame& frame, const Rgb& base_color, float metallic, float roughness, float ior,
-                   float transmission, const GltfLayers::Factors& layers)
+                   float transmission, const GltfLayers::Factors& layers, const std::optional<GltfVolume>& volume)
     : frame_(frame),
       base_(clamp01(base_color.x), clamp01(base_color.y), clamp01(base_color.z)),
       metallic_(clamp01(metallic)),
@@ -423,6 +423,26 @@ GltfBSDF::GltfBSDF(const Frame& frame, const Rgb& base_color, float metallic, fl
     coat_distribution_ = TrowbridgeReitz(r * r);
     coat_ = coat_weight_ > 0;
   }
+  if (volume && transmission_ > 0 && metallic_ < 1 && !unlit_) {
+    volume_ = true;
+    volume_params_ = *volume;
+    interface_ = DielectricBSDF(volume->front, volume->eta, distribution_.alpha_x(), Rgb(1.0f), false, volume->transport);
+    interface_delta_ = (interface_.lobes() & kLobeSpecular) != 0;
+    // The layers lie over the outside of the surface: from inside, only the base is seen.
+    if (volume->viewed_from_inside) sheen_ = coat_ = false;
+  }
+}
+
+float GltfBSDF::interface_reflectance(const Vec3& wo) const {
+  return fresnel_across(dot(frame_.to_world(wo), volume_params_.front.n), volume_params_.eta);
+}
+
+float GltfBSDF::interface_transmittance(const Vec3& wo) const {
+  const float cos_front = dot(frame_.to_world(wo), volume_params_.front.n);
+  const float T = 1.0f - fresnel_across(cos_front, volume_params_.eta);
+  if (volume_params_.transport == Transport::Importance) return T;
+  const float eta_p = cos_front > 0 ? volume_params_.eta : 1.0f / volume_params_.eta;  // index on wi's side / wo's
+  return T / (eta_p * eta_p);
 }
 
 Rgb GltfBSDF::dielectric_fresnel(float cos_theta) const {
@@ -455,8 +475,9 @@ float GltfBSDF::base_scale(float cos_o, float cos_i) const {
   return std::max(0.0f, s);
 }
 
-float GltfBSDF::mirror_probability(const LobeWeights& w) const {
-  return (smooth() ? w.specular : 0.0f) + (coat_ && coat_smooth() ? w.coat : 0.0f);
+float GltfBSDF::mirror_probability(const LobeWeights& w, const Vec3& wo) const {
+  return (smooth() ? w.specular : 0.0f) + (coat_ && coat_smooth() ? w.coat : 0.0f) +
+         (volume_ && interface_delta_ ? w.transmission * interface_reflectance(wo) : 0.0f);
 }
 
 Rgb GltfBSDF::mirror_reflectance(const Vec3& wo) const {
@@ -467,8 +488,10 @@ Rgb GltfBSDF::mirror_reflectance(const Vec3& wo) const {
     Rgb fd_rgb(f0_ + (1.0f - f0_) * fw);
     if ((layered_specular_ || film_) && metallic_ < 1) fd_rgb = dielectric_fresnel(wo.z) * specular_weight_;
     const Rgb fm = film_ && metallic_ > 0 ? metal_fresnel(wo.z) : base_ + (Rgb(1.0f) - base_) * fw;
-    r = (fd_rgb * (1.0f - metallic_) + fm * metallic_) * base_scale(wo.z, wo.z);
+    r = (fd_rgb * ((1.0f - metallic_) * opaque_share()) + fm * metallic_) * base_scale(wo.z, wo.z);
   }
+  if (volume_ && interface_delta_)
+    r += Rgb((1.0f - metallic_) * transmission_ * interface_reflectance(wo) * base_scale(wo.z, wo.z));
   if (coat_ && coat_smooth()) r += Rgb(coat_weight_ * coat_fresnel(wo.z));
   return r;
 }
@@ -513,9 +536,10 @@ float GltfBSDF::eval_lane(const Vec3& wo, const Vec3& wi, const Lane& l) const {
     if (!smooth()) {
       const float spec = distribution_.D(h) * distribution_.G2(wo, wi) / (4.0f * wo.z * wi.z);
       const float fm = metallic_ > 0 ? metal_fresnel_lane(c, l) : 0.0f;
-      f += (fd * (1.0f - metallic_) + fm * metallic_) * spec;
+      f += (fd * (1.0f - metallic_) * opaque_share() + fm * metallic_) * spec;
     }
     f *= wi.z;
+    if (volume_) f += (1.0f - metallic_) * transmission_ * interface_eval(wo, wi, kLobeReflection).y;
     if (sheen_ || coat_) {
       f *= base_scale(wo.z, wi.z);
       const float coat_left = coat_ ? 1.0f - coat_weight_ * coat_fresnel(wo.z) : 1.0f;
@@ -526,6 +550,11 @@ float GltfBSDF::eval_lane(const Vec3& wo, const Vec3& wi, const Lane& l) const {
       if (coat_ && !coat_smooth())
         f += coat_weight_ * coat_fresnel(wo.z) * coat_distribution_.D(h) * coat_distribution_.G2(wo, wi) / (4.0f * wo.z);
     }
+    return std::isfinite(f) ? f : 0.0f;
+  }
+  if (volume_) {
+    float f = l.base * (1.0f - metallic_) * transmission_ * interface_eval(wo, wi, kLobeTransmission).y;
+    if (sheen_ || coat_) f *= base_scale(wo.z, -wi.z);
     return std::isfinite(f) ? f : 0.0f;
   }
   if (smooth() || transmission_ <= 0 || metallic_ >= 1) return 0.0f;
@@ -561,10 +590,13 @@ bool GltfBSDF::sample_weight_spectral(const Vec3& wo_world, const BSDFSample& s,
     const float fd = metallic_ < 1 ? dielectric_fresnel_lane(wo.z, l) : 0.0f;
     float r;
     if (s.lobe & kLobeTransmission) {
-      r = l.base * (1.0f - metallic_) * (1.0f - fd) * transmission_ * scale;
+      r = l.base * (1.0f - metallic_) * transmission_ * scale * (volume_ ? interface_transmittance(wo) : 1.0f - fd);
     } else {
       r = 0;
-      if (smooth()) r = (fd * (1.0f - metallic_) + (metallic_ > 0 ? metal_fresnel_lane(wo.z, l) : 0.0f) * metallic_) * scale;
+      if (smooth())
+        r = (fd * (1.0f - metallic_) * opaque_share() + (metallic_ > 0 ? metal_fresnel_lane(wo.z, l) : 0.0f) * metallic_) *
+            scale;
+      if (volume_ && interface_delta_) r += (1.0f - metallic_) * transmission_ * interface_reflectance(wo) * scale;
       if (coat_ && coat_smooth()) r += coat_weight_ * coat_fresnel(wo.z);
     }
     out[k] = r / s.pdf;
@@ -577,7 +609,11 @@ uint8_t GltfBSDF::lobes() const {
   const uint8_t kind = smooth() ? kLobeSpecular : kLobeGlossy;
   uint8_t l = kLobeReflection | kind;
   if (metallic_ < 1 && transmission_ < 1 && luminance(base_) > 0) l |= kLobeDiffuse;
-  if (metallic_ < 1 && transmission_ > 0 && luminance(base_) > 0) l |= kLobeTransmission | kind;
+  if (volume_) {
+    l |= interface_.lobes();
+  } else if (metallic_ < 1 && transmission_ > 0 && luminance(base_) > 0) {
+    l |= kLobeTransmission | kind;
+  }
   if (sheen_) l |= kLobeReflection | kLobeGlossy;
   if (coat_) l |= kLobeReflection | (coat_smooth() ? kLobeSpecular : kLobeGlossy);
   return l;
@@ -602,11 +638,15 @@ GltfBSDF::LobeWeights GltfBSDF::lobe_weights(const Vec3& wo) const {
   }
   const float fm = luminance(film_ && metallic_ > 0 ? metal_fresnel(wo.z) : base_ + (Rgb(1.0f) - base_) * fw);
   const float base = luminance(base_);
-  w.specular = std::max(0.01f, (1.0f - metallic_) * fd + metallic_ * fm);
+  w.specular = std::max(0.01f, (1.0f - metallic_) * fd * opaque_share() + metallic_ * fm);
   if (metallic_ < 1 && transmission_ < 1 && base > 0)
     w.diffuse = std::max(0.01f, (1.0f - metallic_) * (1.0f - fd_max) * (1.0f - transmission_) * base);
-  if (metallic_ < 1 && transmission_ > 0 && base > 0)
+  if (volume_) {
+    // The interface reflects F and refracts the rest, tinted by the base colour.
+    w.transmission = std::max(0.01f, (1.0f - metallic_) * transmission_ * (fd + (1.0f - fd) * std::max(0.05f, base)));
+  } else if (metallic_ < 1 && transmission_ > 0 && base > 0) {
     w.transmission = std::max(0.01f, (1.0f - metallic_) * (1.0f - fd_max) * transmission_ * base);
+  }
   if (sheen_ || coat_) {
     // The base's share is what the layers above leave of it at N·V.
     const float scale = base_scale(wo.z, wo.z);
@@ -651,9 +691,10 @@ Rgb GltfBSDF::eval_local(const Vec3& wo, const Vec3& wi, uint8_t which) const {
       // specular_brdf = V D with V = G2 / (4 |N·L| |N·V|).
       const float spec = distribution_.D(h) * distribution_.G2(wo, wi) / (4.0f * wo.z * wi.z);
       const Rgb fm = film_ && metallic_ > 0 ? metal_fresnel(c) : base_ + (Rgb(1.0f) - base_) * fw;
-      f += (fd_rgb * (1.0f - metallic_) + fm * metallic_) * spec;
+      f += (fd_rgb * ((1.0f - metallic_) * opaque_share()) + fm * metallic_) * spec;
     }
     f = f * wi.z;
+    if (volume_) f += interface_eval(wo, wi, which) * ((1.0f - metallic_) * transmission_);
     if (sheen_ || coat_) {
       f = f * base_scale(wo.z, wi.z);
       if (includes(which, kLobeGlossy, kLobeReflection)) {
@@ -669,6 +710,12 @@ Rgb GltfBSDF::eval_local(const Vec3& wo, const Vec3& wi, uint8_t which) const {
         }
       }
     }
+    return is_finite(f) ? f : Rgb(0.0f);
+  }
+  if (volume_) {
+    // Refracted into (or out of) the volume, tinted by the base colour.
+    Rgb f = base_ * interface_eval(wo, wi, which) * ((1.0f - metallic_) * transmission_);
+    if (sheen_ || coat_) f = f * base_scale(wo.z, -wi.z);
     return is_finite(f) ? f : Rgb(0.0f);
   }
   if (smooth() || transmission_ <= 0 || metallic_ >= 1 || !includes(which, kLobeGlossy, kLobeTransmission))
@@ -694,6 +741,9 @@ float GltfBSDF::pdf_local(const Vec3& wo, const Vec3& wi) const {
     const float c = dot(wo, h);
     if (!smooth() && c > 0) p += w.specular * distribution_.D_visible(wo, h) / (4.0f * c);
     if (coat_ && !coat_smooth() && c > 0) p += w.coat * coat_distribution_.D_visible(wo, h) / (4.0f * c);
+    if (volume_) p += w.transmission * interface_.pdf(frame_.to_world(wo), frame_.to_world(wi));
+  } else if (volume_) {
+    p = w.transmission * interface_.pdf(frame_.to_world(wo), frame_.to_world(wi));
   } else if (!smooth() && w.transmission > 0) {
     const Vec3 l(wi.x, wi.y, -wi.z);
     const Vec3 h = normalize(wo + l);
@@ -730,8 +780,25 @@ std::optional<BSDFSample> GltfBSDF::sample(const Vec3& wo_world, float uc, float
   } else if ((coat && coat_smooth()) || (specular && smooth())) {
     // The mirror: the smooth coat's, the smooth base's, or both, which share its direction
     // and so are one delta lobe, chosen with the probability of either.
-    return delta_sample(frame_.to_world(mirror_local(wo)), mirror_probability(w), mirror_reflectance(wo) / mirror_probability(w),
-                        kLobeReflection);
+    return delta_sample(frame_.to_world(mirror_local(wo)), mirror_probability(w, wo),
+                        mirror_reflectance(wo) / mirror_probability(w, wo), kLobeReflection);
+  } else if (volume_ && !coat && !specular) {
+    // The interface, with uc rescaled to the transmission lobe's share of [0, 1).
+    const float start = w.diffuse + w.sheen + w.coat + w.specular;
+    const float u = std::min(0.99999994f, std::max(0.0f, (uc - start) / w.transmission));
+    const std::optional<BSDFSample> s = interface_.sample(wo_world, u, u1, u2);
+    if (!s) return std::nullopt;
+    if (s->is_specular()) {
+      if (s->lobe & kLobeReflection)  // the mirror, shared with the smooth base and coat
+        return delta_sample(frame_.to_world(mirror_local(wo)), mirror_probability(w, wo),
+                            mirror_reflectance(wo) / mirror_probability(w, wo), kLobeReflection);
+      const Rgb transmittance =
+          base_ * ((1.0f - metallic_) * transmission_ * interface_transmittance(wo) * base_scale(wo.z, wo.z));
+      const float probability = w.transmission * s->pdf;
+      return delta_sample(s->wi, probability, transmittance / probability, kLobeTransmission);
+    }
+    wi = frame_.to_local(s->wi);
+    lobe = s->lobe;
   } else if (coat) {
     const Vec3 wm = coat_distribution_.sample_visible(wo, u1, u2);
     const float c = dot(wo, wm);

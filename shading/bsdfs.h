@@ -180,16 +180,40 @@ class DielectricBSDF final : public BSDF {
 //   1 − c F_c). The coat uses the base's shading normal: its own normal map is not read.
 // - KHR_materials_unlit: no lobes at all (the material's emission shows its base colour).
 //
+// Transmission into a volume (KHR_materials_volume, a GltfVolume given): specular_btdf is the
+// refraction of a rough dielectric interface instead of the thin-walled mirrored lobe. Since
+// fresnel_mix is linear in its base,
+//   fresnel_mix(mix(diffuse, btdf, t), specular) = (1 − t) fresnel_mix(diffuse, specular)
+//                                                 + t ((1 − F) btdf + F specular),
+// and the last bracket is the light an interface of index ior reflects and refracts: the
+// transmission share t of the dielectric is DielectricBSDF itself (Walter et al. 2007, exact
+// Fresnel, the base colour tinting the refracted light; KHR_materials_specular and the
+// iridescence film modulate only the opaque share's F), under the metallic mix and the
+// layers as above. Seen from inside the volume (the viewer behind the front normal), the
+// layers, which lie on the outer side, show no lobes and leave the base whole.
+//
 // Sampling picks diffuse, specular reflection, transmission, sheen or coat in proportion to
 // estimates of their albedos at N·V, then draws the lobe's direction (cosine for diffuse and
 // sheen; visible normals for the GGX lobes); a sample's weight is the whole eval over the
 // whole pdf, whichever lobe drew it.
+// The interface a glTF surface with KHR_materials_volume refracts through: the surface's front
+// (outward) normal, the index ratio inside over outside (the media on both sides, as for
+// DielectricBSDF), whether the viewer is inside, and the transport the refraction is scaled for.
+struct GltfVolume {
+  Frame front;
+  float eta = 1.5f;
+  bool viewed_from_inside = false;
+  Transport transport = Transport::Radiance;
+};
+
 class GltfBSDF final : public BSDF {
  public:
   // base_color in [0, 1] per channel (linear), metallic, roughness (perceptual: alpha =
   // roughness²) and transmission clamped to [0, 1]; an ior below 1 or not finite reads as 1.5.
+  // frame.n lies on the viewer's side; with a volume, `volume.front` says where the outside is.
   GltfBSDF(const Frame& frame, const Rgb& base_color, float metallic, float roughness, float ior = 1.5f,
-           float transmission = 0.0f, const GltfLayers::Factors& layers = GltfLayers::Factors{});
+           float transmission = 0.0f, const GltfLayers::Factors& layers = GltfLayers::Factors{},
+           const std::optional<GltfVolume>& volume = std::nullopt);
   uint8_t lobes() const override;
   Rgb eval(const Vec3& wo, const Vec3& wi, uint8_t which = kLobeAll) const override;
   std::optional<BSDFSample> sample(const Vec3& wo, float uc, float u1, float u2) const override;
@@ -223,7 +247,7 @@ class GltfBSDF final : public BSDF {
   float coat_fresnel(float cos_o) const;
   // The mirror delta lobe (the smooth base's and the smooth coat's, in one direction): its
   // probability in sample() and its reflectance.
-  float mirror_probability(const LobeWeights& w) const;
+  float mirror_probability(const LobeWeights& w, const Vec3& wo_local) const;
   Rgb mirror_reflectance(const Vec3& wo_local) const;
   // One wavelength of the film's spectral evaluation.
   struct Lane {
@@ -252,6 +276,22 @@ class GltfBSDF final : public BSDF {
   CharlieSheen sheen_lobe_{1.0f};
   float coat_weight_ = 0;
   TrowbridgeReitz coat_distribution_{0.0f};
+  // KHR_materials_volume: the refracting interface (untinted: the base colour is applied here),
+  // used where volume_ is set; its reflection is a delta lobe when interface_delta_.
+  bool volume_ = false, interface_delta_ = false;
+  GltfVolume volume_params_;
+  DielectricBSDF interface_{Frame::from_normal({0, 0, 1}), 1.0f, 0.0f};
+  // The smooth interface's reflectance and (radiance-scaled as the transport says)
+  // transmittance for wo: the weights of its delta lobes.
+  float interface_reflectance(const Vec3& wo_local) const;
+  float interface_transmittance(const Vec3& wo_local) const;
+  // The interface's eval for local directions (untinted).
+  Rgb interface_eval(const Vec3& wo_local, const Vec3& wi_local, uint8_t which) const {
+    return interface_.eval(frame_.to_world(wo_local), frame_.to_world(wi_local), which);
+  }
+  // The share of the dielectric the thin-walled or opaque lobes carry: 1 − transmission with a
+  // volume (the interface carries the rest), 1 without.
+  float opaque_share() const { return volume_ ? 1.0f - transmission_ : 1.0f; }
   mutable float cached_cos_ = -1.0f;  // lobe_weights' last N·V (a BSDF serves one thread)
   mutable LobeWeights cached_weights_;
 };

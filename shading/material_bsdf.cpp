@@ -42,15 +42,16 @@ const BSDF& make_bsdf(const Material& m, const Hit& hit, const Vec3& wo, float e
     case MaterialModel::Gltf: {
       const MetallicRoughness& p = m.pbr;
       const GltfLayers::Factors& layers = m.layers.factors;
-      // Transmission into a volume (KHR_materials_volume) refracts: the rough dielectric of
-      // the base's roughness, tinted by the base colour, with the medium behind it. The thin
-      // walled transmission of KHR_materials_transmission alone is GltfBSDF's own lobe.
-      // (Clearcoat, sheen and iridescence are not rendered on it; the reader warns.)
-      if (p.transmission > 0 && !m.thin_walled && p.metallic < 1e-3f && !layers.unlit)
-        return storage.emplace<DielectricBSDF>(Frame::from_normal(front_normal(hit)), eta,
-                                               p.roughness * p.roughness, p.base_color, false);
+      // Transmission into a volume (KHR_materials_volume) refracts: GltfBSDF's transmission
+      // share is then a rough dielectric interface of the base's roughness, tinted by the base
+      // colour, with the media on both sides (`eta`); the integrator's medium stack sees the
+      // same surface bound a medium (Material::bounds_a_medium). Without a volume, its own
+      // thin-walled lobe of KHR_materials_transmission.
+      std::optional<GltfVolume> volume;
+      if (m.bounds_a_medium() && p.transmission > 0 && !layers.unlit)
+        volume = GltfVolume{Frame::from_normal(front_normal(hit)), eta, dot(wo, hit.geometric_normal) < 0};
       return storage.emplace<GltfBSDF>(Frame::from_normal(n), p.base_color, p.metallic, p.roughness, m.ior,
-                                       p.transmission, layers);
+                                       p.transmission, layers, volume);
     }
   }
   return storage.emplace<PhongBSDF>(m, n, 1.0f);
