@@ -638,7 +638,10 @@ GltfBSDF::LobeWeights GltfBSDF::lobe_weights(const Vec3& wo) const {
   }
   const float fm = luminance(film_ && metallic_ > 0 ? metal_fresnel(wo.z) : base_ + (Rgb(1.0f) - base_) * fw);
   const float base = luminance(base_);
-  w.specular = std::max(0.01f, (1.0f - metallic_) * fd * opaque_share() + metallic_ * fm);
+  // With a volume and transmission 1 the opaque share has no specular lobe (the interface
+  // reflects instead): it gets no samples, so that such glass samples as DielectricBSDF does.
+  const bool specular_lobe = !volume_ || metallic_ > 0 || opaque_share() > 0;
+  w.specular = specular_lobe ? std::max(0.01f, (1.0f - metallic_) * fd * opaque_share() + metallic_ * fm) : 0.0f;
   if (metallic_ < 1 && transmission_ < 1 && base > 0)
     w.diffuse = std::max(0.01f, (1.0f - metallic_) * (1.0f - fd_max) * (1.0f - transmission_) * base);
   if (volume_) {
