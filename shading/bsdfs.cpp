@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "renderer/sampling.h"
+#include "shading/microfacet_albedo.h"
 #include "shading/optics.h"
 #include "shading/spectrum.h"
 
@@ -134,6 +135,22 @@ std::optional<BSDFSample> LambertBSDF::sample(const Vec3& wo, float, float u1, f
 
 // ---- Conductor ----
 
+ConductorBSDF::ConductorBSDF(const Frame& frame, float alpha_x, float alpha_y, const ConductorFresnel& fresnel,
+                             bool energy_compensation)
+    : frame_(frame),
+      distribution_(alpha_x, alpha_y),
+      fresnel_(fresnel),
+      compensate_(energy_compensation && !distribution_.effectively_smooth()),
+      f0_(compensate_ ? fresnel(1.0f) : Rgb(1.0f)) {}
+
+Rgb ConductorBSDF::compensation(float cos_o) const {
+  if (!compensate_) return Rgb(1.0f);
+  const float alpha = std::sqrt(distribution_.alpha_x() * distribution_.alpha_y());
+  const float e = microfacet_albedo::conductor(cos_o, alpha);
+  if (!(e > 0)) return Rgb(1.0f);
+  return Rgb(1.0f) + f0_ * ((1.0f - e) / e);
+}
+
 uint8_t ConductorBSDF::lobes() const {
   return kLobeReflection | (distribution_.effectively_smooth() ? kLobeSpecular : kLobeGlossy);
 }
@@ -148,7 +165,7 @@ Rgb ConductorBSDF::eval(const Vec3& wo_world, const Vec3& wi_world, uint8_t whic
   const Vec3 wm = h / len;
   // D G2 F / (4 cos_o cos_i), times cos_i.
   const float value = distribution_.D(wm) * distribution_.G2(wo, wi) / (4.0f * wo.z);
-  const Rgb f = fresnel_(dot(wo, wm)) * value;
+  const Rgb f = fresnel_(dot(wo, wm)) * compensation(wo.z) * value;
   return is_finite(f) ? f : Rgb(0.0f);
 }
 
@@ -184,7 +201,7 @@ std::optional<BSDFSample> ConductorBSDF::sample(const Vec3& wo_world, float, flo
   // eval / pdf = F G2 / G1(wo) = F (1 + Lambda_o) / (1 + Lambda_o + Lambda_i), with D and the
   // Jacobian cancelled (Heitz 2018, §4).
   const float lo = distribution_.lambda(wo), li = distribution_.lambda(frame_.to_local(s.wi));
-  s.weight = fresnel_(c) * ((1.0f + lo) / (1.0f + lo + li));
+  s.weight = fresnel_(c) * compensation(wo.z) * ((1.0f + lo) / (1.0f + lo + li));
   s.lobe = kLobeReflection | kLobeGlossy;
   return checked(s);
 }
@@ -192,13 +209,20 @@ std::optional<BSDFSample> ConductorBSDF::sample(const Vec3& wo_world, float, flo
 // ---- Dielectric ----
 
 DielectricBSDF::DielectricBSDF(const Frame& frame, float eta, float alpha, const Rgb& transmission_tint, bool thin,
-                               Transport transport)
+                               Transport transport, bool energy_compensation)
     : frame_(frame),
       eta_(std::isfinite(eta) && eta > 0 ? eta : 1.0f),
       distribution_(alpha, alpha),
       tint_(transmission_tint),
       thin_(thin),
-      transport_(transport) {}
+      transport_(transport),
+      compensate_(energy_compensation) {}
+
+float DielectricBSDF::compensation(const Vec3& wo) const {
+  if (!compensate_ || is_delta()) return 1.0f;
+  const float e = microfacet_albedo::dielectric(std::fabs(wo.z), distribution_.alpha_x(), wo.z > 0 ? eta_ : 1.0f / eta_);
+  return e > 0 ? 1.0f / e : 1.0f;
+}
 
 uint8_t DielectricBSDF::lobes() const {
   if (is_delta()) {
@@ -261,7 +285,7 @@ Rgb DielectricBSDF::eval_local(const Vec3& wo, const Vec3& wi, uint8_t which) co
   float value;
   if (wo.z * wi.z > 0) {
     if (!includes(which, kLobeGlossy, kLobeReflection)) return Rgb(0.0f);
-    value = D * G * F / (4.0f * std::fabs(wo.z));  // Walter et al. 2007, eq. 20, times |cos_i|
+    value = D * G * F / (4.0f * std::fabs(wo.z)) * compensation(wo);  // Walter et al. 2007, eq. 20, times |cos_i|
     return std::isfinite(value) ? Rgb(value) : Rgb(0.0f);
   }
   if (!includes(which, kLobeGlossy, kLobeTransmission)) return Rgb(0.0f);
@@ -271,7 +295,7 @@ Rgb DielectricBSDF::eval_local(const Vec3& wo, const Vec3& wi, uint8_t which) co
   const float denom = (a + b / eta_p) * (a + b / eta_p);
   value = D * G * (1.0f - F) * std::fabs(a * b) / (std::fabs(wo.z) * denom);
   if (transport_ == Transport::Radiance) value /= eta_p * eta_p;
-  const Rgb f = tint_ * value;
+  const Rgb f = tint_ * (value * compensation(wo));
   return is_finite(f) ? f : Rgb(0.0f);
 }
 
@@ -336,7 +360,7 @@ std::optional<BSDFSample> DielectricBSDF::sample(const Vec3& wo_world, float uc,
 // ---- glTF 2.0 metallic-roughness ----
 
 GltfBSDF::GltfBSDF(const Frame& frame, const Rgb& base_color, float metallic, float roughness, float ior,
-                   float transmission, const GltfLayers::Factors& layers)
+                   float transmission, const GltfLayers::Factors& layers, const std::optional<GltfVolume>& volume)
     : frame_(frame),
       base_(clamp01(base_color.x), clamp01(base_color.y), clamp01(base_color.z)),
       metallic_(clamp01(metallic)),
@@ -399,6 +423,26 @@ GltfBSDF::GltfBSDF(const Frame& frame, const Rgb& base_color, float metallic, fl
     coat_distribution_ = TrowbridgeReitz(r * r);
     coat_ = coat_weight_ > 0;
   }
+  if (volume && transmission_ > 0 && metallic_ < 1 && !unlit_) {
+    volume_ = true;
+    volume_params_ = *volume;
+    interface_ = DielectricBSDF(volume->front, volume->eta, distribution_.alpha_x(), Rgb(1.0f), false, volume->transport);
+    interface_delta_ = (interface_.lobes() & kLobeSpecular) != 0;
+    // The layers lie over the outside of the surface: from inside, only the base is seen.
+    if (volume->viewed_from_inside) sheen_ = coat_ = false;
+  }
+}
+
+float GltfBSDF::interface_reflectance(const Vec3& wo) const {
+  return fresnel_across(dot(frame_.to_world(wo), volume_params_.front.n), volume_params_.eta);
+}
+
+float GltfBSDF::interface_transmittance(const Vec3& wo) const {
+  const float cos_front = dot(frame_.to_world(wo), volume_params_.front.n);
+  const float T = 1.0f - fresnel_across(cos_front, volume_params_.eta);
+  if (volume_params_.transport == Transport::Importance) return T;
+  const float eta_p = cos_front > 0 ? volume_params_.eta : 1.0f / volume_params_.eta;  // index on wi's side / wo's
+  return T / (eta_p * eta_p);
 }
 
 Rgb GltfBSDF::dielectric_fresnel(float cos_theta) const {
@@ -431,8 +475,9 @@ float GltfBSDF::base_scale(float cos_o, float cos_i) const {
   return std::max(0.0f, s);
 }
 
-float GltfBSDF::mirror_probability(const LobeWeights& w) const {
-  return (smooth() ? w.specular : 0.0f) + (coat_ && coat_smooth() ? w.coat : 0.0f);
+float GltfBSDF::mirror_probability(const LobeWeights& w, const Vec3& wo) const {
+  return (smooth() ? w.specular : 0.0f) + (coat_ && coat_smooth() ? w.coat : 0.0f) +
+         (volume_ && interface_delta_ ? w.transmission * interface_reflectance(wo) : 0.0f);
 }
 
 Rgb GltfBSDF::mirror_reflectance(const Vec3& wo) const {
@@ -443,8 +488,10 @@ Rgb GltfBSDF::mirror_reflectance(const Vec3& wo) const {
     Rgb fd_rgb(f0_ + (1.0f - f0_) * fw);
     if ((layered_specular_ || film_) && metallic_ < 1) fd_rgb = dielectric_fresnel(wo.z) * specular_weight_;
     const Rgb fm = film_ && metallic_ > 0 ? metal_fresnel(wo.z) : base_ + (Rgb(1.0f) - base_) * fw;
-    r = (fd_rgb * (1.0f - metallic_) + fm * metallic_) * base_scale(wo.z, wo.z);
+    r = (fd_rgb * ((1.0f - metallic_) * opaque_share()) + fm * metallic_) * base_scale(wo.z, wo.z);
   }
+  if (volume_ && interface_delta_)
+    r += Rgb((1.0f - metallic_) * transmission_ * interface_reflectance(wo) * base_scale(wo.z, wo.z));
   if (coat_ && coat_smooth()) r += Rgb(coat_weight_ * coat_fresnel(wo.z));
   return r;
 }
@@ -489,9 +536,10 @@ float GltfBSDF::eval_lane(const Vec3& wo, const Vec3& wi, const Lane& l) const {
     if (!smooth()) {
       const float spec = distribution_.D(h) * distribution_.G2(wo, wi) / (4.0f * wo.z * wi.z);
       const float fm = metallic_ > 0 ? metal_fresnel_lane(c, l) : 0.0f;
-      f += (fd * (1.0f - metallic_) + fm * metallic_) * spec;
+      f += (fd * (1.0f - metallic_) * opaque_share() + fm * metallic_) * spec;
     }
     f *= wi.z;
+    if (volume_) f += (1.0f - metallic_) * transmission_ * interface_eval(wo, wi, kLobeReflection).y;
     if (sheen_ || coat_) {
       f *= base_scale(wo.z, wi.z);
       const float coat_left = coat_ ? 1.0f - coat_weight_ * coat_fresnel(wo.z) : 1.0f;
@@ -502,6 +550,11 @@ float GltfBSDF::eval_lane(const Vec3& wo, const Vec3& wi, const Lane& l) const {
       if (coat_ && !coat_smooth())
         f += coat_weight_ * coat_fresnel(wo.z) * coat_distribution_.D(h) * coat_distribution_.G2(wo, wi) / (4.0f * wo.z);
     }
+    return std::isfinite(f) ? f : 0.0f;
+  }
+  if (volume_) {
+    float f = l.base * (1.0f - metallic_) * transmission_ * interface_eval(wo, wi, kLobeTransmission).y;
+    if (sheen_ || coat_) f *= base_scale(wo.z, -wi.z);
     return std::isfinite(f) ? f : 0.0f;
   }
   if (smooth() || transmission_ <= 0 || metallic_ >= 1) return 0.0f;
@@ -537,10 +590,13 @@ bool GltfBSDF::sample_weight_spectral(const Vec3& wo_world, const BSDFSample& s,
     const float fd = metallic_ < 1 ? dielectric_fresnel_lane(wo.z, l) : 0.0f;
     float r;
     if (s.lobe & kLobeTransmission) {
-      r = l.base * (1.0f - metallic_) * (1.0f - fd) * transmission_ * scale;
+      r = l.base * (1.0f - metallic_) * transmission_ * scale * (volume_ ? interface_transmittance(wo) : 1.0f - fd);
     } else {
       r = 0;
-      if (smooth()) r = (fd * (1.0f - metallic_) + (metallic_ > 0 ? metal_fresnel_lane(wo.z, l) : 0.0f) * metallic_) * scale;
+      if (smooth())
+        r = (fd * (1.0f - metallic_) * opaque_share() + (metallic_ > 0 ? metal_fresnel_lane(wo.z, l) : 0.0f) * metallic_) *
+            scale;
+      if (volume_ && interface_delta_) r += (1.0f - metallic_) * transmission_ * interface_reflectance(wo) * scale;
       if (coat_ && coat_smooth()) r += coat_weight_ * coat_fresnel(wo.z);
     }
     out[k] = r / s.pdf;
@@ -553,7 +609,11 @@ uint8_t GltfBSDF::lobes() const {
   const uint8_t kind = smooth() ? kLobeSpecular : kLobeGlossy;
   uint8_t l = kLobeReflection | kind;
   if (metallic_ < 1 && transmission_ < 1 && luminance(base_) > 0) l |= kLobeDiffuse;
-  if (metallic_ < 1 && transmission_ > 0 && luminance(base_) > 0) l |= kLobeTransmission | kind;
+  if (volume_) {
+    l |= interface_.lobes();
+  } else if (metallic_ < 1 && transmission_ > 0 && luminance(base_) > 0) {
+    l |= kLobeTransmission | kind;
+  }
   if (sheen_) l |= kLobeReflection | kLobeGlossy;
   if (coat_) l |= kLobeReflection | (coat_smooth() ? kLobeSpecular : kLobeGlossy);
   return l;
@@ -578,11 +638,18 @@ GltfBSDF::LobeWeights GltfBSDF::lobe_weights(const Vec3& wo) const {
   }
   const float fm = luminance(film_ && metallic_ > 0 ? metal_fresnel(wo.z) : base_ + (Rgb(1.0f) - base_) * fw);
   const float base = luminance(base_);
-  w.specular = std::max(0.01f, (1.0f - metallic_) * fd + metallic_ * fm);
+  // With a volume and transmission 1 the opaque share has no specular lobe (the interface
+  // reflects instead): it gets no samples, so that such glass samples as DielectricBSDF does.
+  const bool specular_lobe = !volume_ || metallic_ > 0 || opaque_share() > 0;
+  w.specular = specular_lobe ? std::max(0.01f, (1.0f - metallic_) * fd * opaque_share() + metallic_ * fm) : 0.0f;
   if (metallic_ < 1 && transmission_ < 1 && base > 0)
     w.diffuse = std::max(0.01f, (1.0f - metallic_) * (1.0f - fd_max) * (1.0f - transmission_) * base);
-  if (metallic_ < 1 && transmission_ > 0 && base > 0)
+  if (volume_) {
+    // The interface reflects F and refracts the rest, tinted by the base colour.
+    w.transmission = std::max(0.01f, (1.0f - metallic_) * transmission_ * (fd + (1.0f - fd) * std::max(0.05f, base)));
+  } else if (metallic_ < 1 && transmission_ > 0 && base > 0) {
     w.transmission = std::max(0.01f, (1.0f - metallic_) * (1.0f - fd_max) * transmission_ * base);
+  }
   if (sheen_ || coat_) {
     // The base's share is what the layers above leave of it at N·V.
     const float scale = base_scale(wo.z, wo.z);
@@ -627,9 +694,10 @@ Rgb GltfBSDF::eval_local(const Vec3& wo, const Vec3& wi, uint8_t which) const {
       // specular_brdf = V D with V = G2 / (4 |N·L| |N·V|).
       const float spec = distribution_.D(h) * distribution_.G2(wo, wi) / (4.0f * wo.z * wi.z);
       const Rgb fm = film_ && metallic_ > 0 ? metal_fresnel(c) : base_ + (Rgb(1.0f) - base_) * fw;
-      f += (fd_rgb * (1.0f - metallic_) + fm * metallic_) * spec;
+      f += (fd_rgb * ((1.0f - metallic_) * opaque_share()) + fm * metallic_) * spec;
     }
     f = f * wi.z;
+    if (volume_) f += interface_eval(wo, wi, which) * ((1.0f - metallic_) * transmission_);
     if (sheen_ || coat_) {
       f = f * base_scale(wo.z, wi.z);
       if (includes(which, kLobeGlossy, kLobeReflection)) {
@@ -645,6 +713,12 @@ Rgb GltfBSDF::eval_local(const Vec3& wo, const Vec3& wi, uint8_t which) const {
         }
       }
     }
+    return is_finite(f) ? f : Rgb(0.0f);
+  }
+  if (volume_) {
+    // Refracted into (or out of) the volume, tinted by the base colour.
+    Rgb f = base_ * interface_eval(wo, wi, which) * ((1.0f - metallic_) * transmission_);
+    if (sheen_ || coat_) f = f * base_scale(wo.z, -wi.z);
     return is_finite(f) ? f : Rgb(0.0f);
   }
   if (smooth() || transmission_ <= 0 || metallic_ >= 1 || !includes(which, kLobeGlossy, kLobeTransmission))
@@ -670,6 +744,9 @@ float GltfBSDF::pdf_local(const Vec3& wo, const Vec3& wi) const {
     const float c = dot(wo, h);
     if (!smooth() && c > 0) p += w.specular * distribution_.D_visible(wo, h) / (4.0f * c);
     if (coat_ && !coat_smooth() && c > 0) p += w.coat * coat_distribution_.D_visible(wo, h) / (4.0f * c);
+    if (volume_) p += w.transmission * interface_.pdf(frame_.to_world(wo), frame_.to_world(wi));
+  } else if (volume_) {
+    p = w.transmission * interface_.pdf(frame_.to_world(wo), frame_.to_world(wi));
   } else if (!smooth() && w.transmission > 0) {
     const Vec3 l(wi.x, wi.y, -wi.z);
     const Vec3 h = normalize(wo + l);
@@ -706,8 +783,25 @@ std::optional<BSDFSample> GltfBSDF::sample(const Vec3& wo_world, float uc, float
   } else if ((coat && coat_smooth()) || (specular && smooth())) {
     // The mirror: the smooth coat's, the smooth base's, or both, which share its direction
     // and so are one delta lobe, chosen with the probability of either.
-    return delta_sample(frame_.to_world(mirror_local(wo)), mirror_probability(w), mirror_reflectance(wo) / mirror_probability(w),
-                        kLobeReflection);
+    return delta_sample(frame_.to_world(mirror_local(wo)), mirror_probability(w, wo),
+                        mirror_reflectance(wo) / mirror_probability(w, wo), kLobeReflection);
+  } else if (volume_ && !coat && !specular) {
+    // The interface, with uc rescaled to the transmission lobe's share of [0, 1).
+    const float start = w.diffuse + w.sheen + w.coat + w.specular;
+    const float u = std::min(0.99999994f, std::max(0.0f, (uc - start) / w.transmission));
+    const std::optional<BSDFSample> s = interface_.sample(wo_world, u, u1, u2);
+    if (!s) return std::nullopt;
+    if (s->is_specular()) {
+      if (s->lobe & kLobeReflection)  // the mirror, shared with the smooth base and coat
+        return delta_sample(frame_.to_world(mirror_local(wo)), mirror_probability(w, wo),
+                            mirror_reflectance(wo) / mirror_probability(w, wo), kLobeReflection);
+      const Rgb transmittance =
+          base_ * ((1.0f - metallic_) * transmission_ * interface_transmittance(wo) * base_scale(wo.z, wo.z));
+      const float probability = w.transmission * s->pdf;
+      return delta_sample(s->wi, probability, transmittance / probability, kLobeTransmission);
+    }
+    wi = frame_.to_local(s->wi);
+    lobe = s->lobe;
   } else if (coat) {
     const Vec3 wm = coat_distribution_.sample_visible(wo, u1, u2);
     const float c = dot(wo, wm);
