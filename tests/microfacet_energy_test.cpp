@@ -118,7 +118,9 @@ std::string format_table(const std::vector<float>& values, size_t offset, int ro
   return out.str();
 }
 
-TEST(MicrofacetAlbedoTables, generate_when_asked) {
+// Disabled, so that ctest lists it as such rather than as skipped: it runs only when asked for
+// (--gtest_also_run_disabled_tests) and with DURER_UPDATE_ALBEDO_TABLES=1.
+TEST(MicrofacetAlbedoTables, DISABLED_generate_when_asked) {
   const char* update = std::getenv("DURER_UPDATE_ALBEDO_TABLES");
   if (!update || std::string(update) != "1") GTEST_SKIP() << "DURER_UPDATE_ALBEDO_TABLES=1 rewrites the tables";
   const size_t plane = size_t(ma::kAlpha) * ma::kMu;
