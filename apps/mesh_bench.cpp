@@ -190,7 +190,7 @@ int main(int argc, char** argv) {
   for (const TriangleMesh& m : scene.meshes) n += m.triangle_count(), vertices += m.positions.size();
   out["triangles"] = n;
   out["vertices"] = vertices;
-  out["compact"] = choose_compact(options.compact, n);
+  out["compact"] = choose_compact(options.compact, scene.primitive_count());  // placed triangles decide
   out["load_s"] = load_seconds;
   if (*load) {
     // Ingest speed: the file's bytes over the load (parse, triangulation and Scene::finalize).
