@@ -163,7 +163,10 @@ Render render_scene(const Scene& scene, const RenderSettings& settings, const In
   const std::unique_ptr<Integrator> integrator = make_integrator(scene, backend, settings);
   Render r;
   r.spectral = renders_spectrally(scene, settings);
-  r.image = render_image(scene, backend, *integrator, settings, r.stats, progress,
+  // An RGB render never reads a hero wavelength: the sample loop need not make one per sample.
+  RenderSettings loop_settings = settings;
+  loop_settings.stratified_wavelengths = settings.stratified_wavelengths && r.spectral;
+  r.image = render_image(scene, backend, *integrator, loop_settings, r.stats, progress,
                          with_sample_variance ? &r.sample_variance : nullptr);
   r.metadata = render_metadata(settings, backend, r.stats, provenance, r.spectral);
   return r;
