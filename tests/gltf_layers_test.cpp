@@ -285,16 +285,8 @@ TEST(WhiteFurnace, all_layers_together_never_return_more_than_they_receive) {
 constexpr int kTheta = 24, kPhi = 48, kSamples = 200000;
 
 double pdf_over_bin(const BSDF& bsdf, const Vec3& wo, int a, int b) {
-  constexpr int kSub = 6;
-  const double dt = kPi / kTheta, dp = 2 * kPi / kPhi;
-  double sum = 0;
-  for (int i = 0; i < kSub; ++i)
-    for (int j = 0; j < kSub; ++j) {
-      const double theta = (a + (i + 0.5) / kSub) * dt, phi = (b + (j + 0.5) / kSub) * dp;
-      const Vec3 w(float(std::sin(theta) * std::cos(phi)), float(std::sin(theta) * std::sin(phi)), float(std::cos(theta)));
-      sum += bsdf.pdf(wo, kFrame.to_world(w)) * std::sin(theta);
-    }
-  return sum * dt * dp / (kSub * kSub);
+  const auto pdf = [&](double x, double y, double z) { return bsdf.pdf(wo, kFrame.to_world(Vec3(float(x), float(y), float(z)))); };
+  return durer::testing::pdf_over_sphere_cell(pdf, a, b, kTheta, kPhi);
 }
 
 struct Case {
