@@ -14,6 +14,7 @@ add_library(durer_io STATIC
   json_scene_reader.cpp
   json_lines_log.cpp
   json_mesh_shapes.cpp
+  mapped_file.cpp
   mesh_file.cpp
   nff_reader.cpp
   oiio_texture.cpp

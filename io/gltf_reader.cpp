@@ -5,7 +5,6 @@
 #include <cstring>
 #include <limits>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <map>
 #include <mutex>
@@ -18,6 +17,7 @@
 
 #include "io/default_view.h"
 #include "io/draco_mesh.h"
+#include "io/mapped_file.h"
 #include "io/mikktspace.h"
 #include "io/oiio_texture.h"
 #include "io/scene_error.h"
@@ -1104,20 +1104,29 @@ Scene read_gltf_file(const std::string& path, const std::vector<std::string>& ig
   std::string ext = fs::path(path).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
   bool ok;
-  std::string bytes;
-  {
-    std::ifstream in(path, std::ios::binary);
-    if (in) bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
   const bool binary = ext == ".glb";
-  if (!bytes.empty() && (binary ? strip_draco_indices_glb(bytes) : strip_draco_indices(bytes))) {
+  // The file is mapped, not read: tinygltf copies a glb's binary chunk into its buffer once,
+  // and nothing else copies the bytes. Where it cannot be mapped, tinygltf's own loader
+  // opens it and says why it cannot.
+  std::optional<MappedFile> mapped;
+  try {
+    mapped.emplace(path);
+  } catch (const SceneError&) {
+  }
+  if (mapped) {
+    std::string_view bytes = mapped->bytes();
+    // A copy to edit only where Draco primitives may need their placeholder indices removed.
+    std::string stripped;
+    if (bytes.find("KHR_draco_mesh_compression") != std::string_view::npos) {
+      stripped.assign(bytes);
+      if (binary ? strip_draco_indices_glb(stripped) : strip_draco_indices(stripped)) bytes = stripped;
+    }
     if (bytes.size() > std::numeric_limits<unsigned int>::max()) throw SceneError(path, 0, "glTF: too large");
     ok = binary ? loader.LoadBinaryFromMemory(&model, &error, &warning, reinterpret_cast<const unsigned char*>(bytes.data()),
                                               unsigned(bytes.size()), files.folder)
                 : loader.LoadASCIIFromString(&model, &error, &warning, bytes.data(), unsigned(bytes.size()), files.folder);
+    mapped.reset();
   } else {
-    bytes.clear();
-    bytes.shrink_to_fit();
     ok = binary ? loader.LoadBinaryFromFile(&model, &error, &warning, path)
                 : loader.LoadASCIIFromFile(&model, &error, &warning, path);
   }

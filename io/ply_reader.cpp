@@ -1,9 +1,5 @@
 #include "io/ply_reader.h"
 
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include <charconv>
 #include <cmath>
@@ -14,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include "io/escaped_text.h"
+#include "io/mapped_file.h"
 #include "io/scene_error.h"
 
 namespace durer {
@@ -570,29 +567,8 @@ PolygonMesh read_ply(std::string_view data, const std::string& source) {
 }
 
 PolygonMesh read_ply_file(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw SceneError(path, 0, std::string("cannot open file: ") + std::strerror(errno));
-  struct stat st;
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    throw SceneError(path, 0, "not a regular file");
-  }
-  const size_t size = size_t(st.st_size);
-  if (size == 0) {
-    ::close(fd);
-    throw SceneError(path, 0, "empty file");
-  }
-  void* mapped = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
-  ::close(fd);
-  if (mapped == MAP_FAILED) throw SceneError(path, 0, std::string("cannot map file: ") + std::strerror(errno));
-  ::madvise(mapped, size, MADV_SEQUENTIAL);
-  struct Unmap {
-    void* p;
-    size_t n;
-    ~Unmap() { ::munmap(p, n); }
-  } unmap{mapped, size};
-  PolygonMesh mesh = read_ply(std::string_view(static_cast<const char*>(mapped), size), path);
-  return mesh;
+  const MappedFile file(path);
+  return read_ply(file.bytes(), path);
 }
 
 }  // namespace durer
