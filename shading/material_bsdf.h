@@ -3,8 +3,11 @@
 // integrator. The BSDF is built in caller-owned storage, so that shading allocates nothing.
 #pragma once
 
+#include <algorithm>
+#include <cstddef>
+#include <new>
 #include <optional>
-#include <variant>
+#include <type_traits>
 
 #include "renderer/material.h"
 #include "renderer/random.h"
@@ -15,24 +18,39 @@
 
 namespace durer {
 
+// Room for any one of the BSDFs make_bsdf builds. A raw buffer rather than a std::variant:
+// GCC 12 zero-fills a variant's whole storage (the size of GltfBSDF, about 700 bytes) when it
+// is constructed, and Whitted's direct lighting builds one per shading point, so that the
+// fill alone took 3% of a render of balls.nff.
 class BSDFStorage {
  public:
-  const BSDF& get() const {
-    return *std::visit([](const auto& b) -> const BSDF* {
-      if constexpr (std::is_same_v<std::decay_t<decltype(b)>, std::monostate>) {
-        return nullptr;
-      } else {
-        return &b;
-      }
-    }, bsdf_);
-  }
+  BSDFStorage() = default;
+  BSDFStorage(const BSDFStorage&) = delete;
+  BSDFStorage& operator=(const BSDFStorage&) = delete;
+  ~BSDFStorage() { reset(); }
+
+  const BSDF& get() const { return *bsdf_; }
   template <class B, class... Args>
   const BSDF& emplace(Args&&... args) {
-    return bsdf_.template emplace<B>(std::forward<Args>(args)...);
+    static_assert(std::is_base_of_v<BSDF, B> && sizeof(B) <= kBytes && alignof(B) <= kAlign,
+                  "BSDFStorage: enlarge kBytes for this BSDF");
+    reset();
+    B* b = new (bytes_) B(std::forward<Args>(args)...);
+    bsdf_ = b;
+    return *b;
   }
 
  private:
-  std::variant<std::monostate, PhongBSDF, LambertBSDF, ConductorBSDF, DielectricBSDF, GltfBSDF> bsdf_;
+  static constexpr size_t kBytes =
+      std::max({sizeof(PhongBSDF), sizeof(LambertBSDF), sizeof(ConductorBSDF), sizeof(DielectricBSDF), sizeof(GltfBSDF)});
+  static constexpr size_t kAlign = std::max({alignof(PhongBSDF), alignof(LambertBSDF), alignof(ConductorBSDF),
+                                             alignof(DielectricBSDF), alignof(GltfBSDF)});
+  void reset() {
+    if (bsdf_) bsdf_->~BSDF();
+    bsdf_ = nullptr;
+  }
+  alignas(kAlign) unsigned char bytes_[kBytes];
+  BSDF* bsdf_ = nullptr;
 };
 
 // The BSDF of material `m` (textures already applied) at `hit`, seen from the unit direction
