@@ -25,9 +25,17 @@ Environment::Cell Environment::cell_at(float u, float v) const {
   // Columns: texel x at u = (x + 1/2) / width, so u * width - 1/2 counts texels from column 0;
   // below 0 it lies between the last column and the first.
   float s = u * float(width) - 0.5f;
-  s -= float(width) * std::floor(s / float(width));
-  if (!(s < float(width))) s = 0.0f;  // just below 0, rounded up to width: column 0
-  const float xs = std::floor(s);
+  if (s >= -0.5f && s < float(width)) {
+    // u in [0, 1], as directions give it: one wrap at most, and s >= 0 after it, so that the
+    // integer part is a truncation (std::floor is a libm call on baseline x86-64, and this
+    // runs for every ray that misses the scene).
+    if (s < 0) s += float(width);
+    if (!(s < float(width))) s = 0.0f;  // just below 0, rounded up to width: column 0
+  } else {
+    s -= float(width) * std::floor(s / float(width));
+    if (!(s < float(width))) s = 0.0f;
+  }
+  const float xs = float(int(s));
   c.x0 = std::clamp(int(xs), 0, width - 1);
   c.x1 = c.x0 + 1 == width ? 0 : c.x0 + 1;
   c.fx = std::clamp(s - xs, 0.0f, 1.0f);

@@ -52,9 +52,11 @@ void WhittedDirectLighting::trace_point_shadow_packets(const Ray* camera_rays, c
       viewer_side[i] = face_forward(hits[i].geometric_normal, -d);
       lit[i] = true;
     }
+    // Made once for all the lights: Ray's member initialisers make each array a memset.
+    Ray rays[Intersector::kPacketSize];
+    int lane[Intersector::kPacketSize];
     for (size_t li = 0; li < scene_.point_lights.size(); ++li) {
-      Ray rays[Intersector::kPacketSize];
-      int lane[Intersector::kPacketSize], n = 0;
+      int n = 0;
       for (int i = 0; i < count; ++i) {
         float spot;
         if (lit[i] && point_shadow_ray(scene_.point_lights[li], hits[i], normal[i], viewer_side[i],
