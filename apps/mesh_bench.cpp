@@ -6,6 +6,8 @@
 //   durer-mesh-bench instances FILE N     the mesh placed N times on a cubic grid (one BVH, N
 //                                         Embree instances): build time, bytes, peak RSS and
 //                                         rays per second of a --size² render
+// --triangles picks the triangle test (auto, watertight, embree) for load --render, grid and
+// instances, so that the three can be compared per ray on the same mesh.
 //   durer-mesh-bench textures SCENE       a textured scene rendered at --size² with the texture
 //                                         cache bounded by --texture-cache-mb (default: the
 //                                         machine's): peak RSS and the cache's bytes; one
@@ -117,6 +119,11 @@ int main(int argc, char** argv) {
   app.add_option("--size", size, "Image edge for the render (default 1024)");
   app.add_option("--spp", spp, "Samples per pixel (default 1)");
   app.add_option("--bvh-compact", compact, "auto, on or off")->check(CLI::IsMember({"auto", "on", "off"}));
+  std::string triangle_test = "auto";
+  app.add_option("--triangles", triangle_test,
+                 "Triangle test, as durer's --triangles: auto (default: watertight only for meshes that bound a medium), "
+                 "watertight or embree (Embree's own)")
+      ->check(CLI::IsMember({"auto", "watertight", "embree"}));
   std::string file;
   CLI::App* load = app.add_subcommand("load", "Load a mesh file and build its BVH");
   load->add_option("file", file, ".ply, .obj, .gltf or .glb")->required();
@@ -185,6 +192,9 @@ int main(int argc, char** argv) {
   options.build_stats = &build;
   if (compact == "on") options.compact = EmbreeOptions::Compact::On;
   if (compact == "off") options.compact = EmbreeOptions::Compact::Off;
+  if (triangle_test == "watertight") options.triangles = EmbreeOptions::Triangles::Watertight;
+  if (triangle_test == "embree") options.triangles = EmbreeOptions::Triangles::Embree;
+  out["triangle_test"] = triangle_test;
   const auto intersector = make_embree_intersector(scene, options);
   size_t n = 0, vertices = 0;
   for (const TriangleMesh& m : scene.meshes) n += m.triangle_count(), vertices += m.positions.size();
@@ -212,10 +222,14 @@ int main(int argc, char** argv) {
     scene.settings.samples_per_pixel = spp;
     scene.camera = camera_framing(bounds, size, size);
     scene.point_lights = thumbnail_light_rig(bounds, scene.camera);
+    const double cpu_start = process_cpu_seconds();
     const RenderStats stats = render_scene(scene, *intersector, RenderProvenance{}).stats;
+    const double render_cpu = process_cpu_seconds() - cpu_start;
     out["render_size"] = size;
     out["render_s"] = stats.seconds;
+    out["render_cpu_s"] = render_cpu;  // all threads: steadier than wall-clock on shared cores
     out["rays"] = stats.rays.total();
+    out["cpu_ns_per_ray"] = render_cpu / double(stats.rays.total()) * 1e9;
     out["mrays_per_s"] = double(stats.rays.total()) / stats.seconds * 1e-6;
     out["nonfinite_samples"] = stats.rays.nonfinite_samples;
   }
