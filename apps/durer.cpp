@@ -85,7 +85,8 @@ struct SettingOverrides {
     app.add_flag("--no-packets", no_packets,
                  "Trace camera rays one by one (rtcIntersect1) instead of in 4x4 packets (rtcIntersect16), and "
                  "their hits' shadow rays to point lights one by one (rtcOccluded1) instead of a packet per "
-                 "light (rtcOccluded16)");
+                 "light (rtcOccluded16), and an area light's shadow rays from a shading point one by one instead of "
+                 "as packets of up to 16");
     app.add_option("--accel", accel.backend,
                    "Intersection backend: embree (default: Embree's BVH) or naive (brute force over every "
                    "primitive, the reference to check embree against; slow on large scenes)")

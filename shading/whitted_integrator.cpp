@@ -359,11 +359,36 @@ Rgb WhittedDirectLighting::area_lighting(const Hit& hit, const Material& m, cons
       sum += light_sum / float(count) + m.color * exact_sum * (m.kd * (m.physical() ? kInvPi : 1.0f));
       continue;
     }
-    for (int i = 0; i < count; ++i) {
-      if (!usable[i]) continue;
-      const bool lit = known[i] >= 0 ? (known[i] & 1) != 0 : visible(i);
-      if (!lit) continue;
-      light_sum += contribution(i);
+    if (!adaptive && !node && !has_holes_ && options_.packet_shadow_rays) {
+      // The samples' shadow rays all leave this point for one light: coherent enough to go
+      // as packets of up to 16 (Intersector::occluded_packet), in the samples' order, so
+      // that the sum is the same as one by one.
+      Ray rays[Intersector::kPacketSize];
+      int lane[Intersector::kPacketSize];
+      bool blocked[Intersector::kPacketSize];
+      for (int i = 0; i < count;) {
+        int k = 0;
+        for (; i < count && k < Intersector::kPacketSize; ++i) {
+          if (!usable[i]) continue;
+          rays[k] = spawn_ray_to(hit, samples[i].sample.point, time, options_.ray_offset);
+          lane[k++] = i;
+        }
+        if (k == 0) break;
+        if (k == 1)
+          blocked[0] = intersector_.occluded(rays[0]);
+        else
+          intersector_.occluded_packet(rays, k, blocked);
+        context.counters.shadow += uint64_t(k);
+        for (int j = 0; j < k; ++j)
+          if (!blocked[j]) light_sum += contribution(lane[j]);
+      }
+    } else {
+      for (int i = 0; i < count; ++i) {
+        if (!usable[i]) continue;
+        const bool lit = known[i] >= 0 ? (known[i] & 1) != 0 : visible(i);
+        if (!lit) continue;
+        light_sum += contribution(i);
+      }
     }
     sum += light_sum / float(count);
   }

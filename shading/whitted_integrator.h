@@ -37,6 +37,8 @@ struct WhittedOptions {
   int adaptive_penumbra_level = 0;  // (2^level + 1)^2 rays first, as POV-Ray's "adaptive level"
   bool exact_lit_subgrids = false;  // quad lights: lit sub-grids by Lambert's formula, not samples
   int light_samples = 0;  // > 0: overrides every area light's own sample count
+  // An area light's shadow rays from one shading point go as packets (off with --no-packets).
+  bool packet_shadow_rays = true;
 
   // The Whitted integrator's own settings, read from the render's (validated there).
   static WhittedOptions from(const RenderSettings& settings) {
@@ -48,6 +50,7 @@ struct WhittedOptions {
     o.adaptive_penumbra_level = settings.adaptive_penumbra_level;
     o.exact_lit_subgrids = settings.exact_lit_subgrids;
     o.light_samples = settings.light_samples;
+    o.packet_shadow_rays = settings.packet_primary_rays;
     return o;
   }
 };
