@@ -415,6 +415,7 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
     ImageMetadata vmeta = meta;
     vmeta.strings["durer:content"] = "variance of one sample, per pixel and channel (unbiased)";
     vmeta.strings["durer:neyman_sample_ratio"] = fmt::format("{:.4f}", spread.neyman_sample_ratio);
+    vmeta.strings["durer:neyman_sample_ratio_pooled"] = fmt::format("{:.4f}", spread.neyman_sample_ratio_pooled);
     write_image(variance_path, variance, vmeta, {false, "", ""});
   }
 
@@ -440,8 +441,9 @@ int run_render(const std::string& scene_path, const std::vector<std::string>& ou
     fmt::print(stderr,
                "durer: wrote {}: per-pixel variance of one sample, mean {:.4g}; samples drawn in proportion to each "
                "pixel's standard deviation (Neyman) would reach uniform sampling's MSE with {:.3f} of its samples "
-               "at best\n",
-               variance_path, spread.mean_variance, spread.neyman_sample_ratio);
+               "at best ({:.3f} with each pixel's variance averaged over its 3x3 neighbours: the bound lies between, "
+               "and the first is low where few samples have missed a pixel's rare bright paths)\n",
+               variance_path, spread.mean_variance, spread.neyman_sample_ratio, spread.neyman_sample_ratio_pooled);
   return 0;
 }
 

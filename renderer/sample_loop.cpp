@@ -434,6 +434,26 @@ NoiseSpread noise_spread(const Film& v) {
   n.mean_variance /= double(count);
   n.mean_deviation /= double(count);
   n.neyman_sample_ratio = n.mean_variance > 0 ? n.mean_deviation * n.mean_deviation / n.mean_variance : 1.0;
+  // Each pixel's variance averaged over its 3 x 3 neighbourhood (clipped at the image's edges).
+  const int w = v.width(), h = v.height();
+  double pooled_variance = 0, pooled_deviation = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      double sum = 0;
+      int cells = 0;
+      for (int j = std::max(0, y - 1); j <= std::min(h - 1, y + 1); ++j)
+        for (int i = std::max(0, x - 1); i <= std::min(w - 1, x + 1); ++i) {
+          const Rgb& p = v.pixels()[size_t(j) * size_t(w) + size_t(i)];
+          sum += (double(p.x) + double(p.y) + double(p.z)) / 3.0;
+          ++cells;
+        }
+      const double s2 = sum / double(cells);
+      pooled_variance += s2;
+      pooled_deviation += std::sqrt(s2);
+    }
+  pooled_variance /= double(count);
+  pooled_deviation /= double(count);
+  n.neyman_sample_ratio_pooled = pooled_variance > 0 ? pooled_deviation * pooled_deviation / pooled_variance : 1.0;
   return n;
 }
 

@@ -74,10 +74,19 @@ std::string sample_variance_error(const RenderSettings& settings);
 // (mean s_p)^2 / mean(s_p^2) of its samples, at best: the bound on what any adaptive
 // per-pixel allocation can save, before the cost of finding s_p and of the samples' own
 // costs (Neyman 1934; the allocation pbrt and Mitsuba's adaptive samplers approximate).
+//
+// From a finite number of samples the ratio is biased low where a pixel's samples are heavy-
+// tailed (caustics, rare bright paths): most such pixels have not yet drawn the path that makes
+// their variance, so their s_p is too small and the noise looks more uneven than it is. On the
+// path-traced Cornell box it reads 0.021, 0.045, 0.106 and 0.152 at 4, 64, 1,024 and 4,096 spp.
+// The same ratio over each pixel's variance averaged with its 3 x 3 neighbours' is an upper
+// bound for exact variances (the average spreads the noise: Jensen's inequality) and converges
+// much sooner (0.204 and 0.222 at 1,024 and 4,096 spp there); the bound lies between the two.
 struct NoiseSpread {
   double mean_variance = 0;      // mean over pixels of s_p^2
   double mean_deviation = 0;     // mean over pixels of s_p
   double neyman_sample_ratio = 1;  // (mean s_p)^2 / mean(s_p^2), in (0, 1]
+  double neyman_sample_ratio_pooled = 1;  // the same over 3 x 3 neighbourhood means of s_p^2
 };
 NoiseSpread noise_spread(const Film& sample_variance);
 

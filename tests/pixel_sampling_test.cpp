@@ -1,5 +1,6 @@
 // Anti-aliasing: uniform patterns, Whitted's adaptive supersampling, variance-driven
 // sampling, the reconstruction filters, and determinism for all of them.
+#include <cmath>
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -352,6 +353,27 @@ TEST(PixelSampling, noise_spread_is_the_neyman_bound) {
   // Half the pixels noiseless: (s/2)^2 / (s^2/2) = 1/2.
   EXPECT_NEAR(noise_spread(v).neyman_sample_ratio, 0.5, 1e-6);
   EXPECT_NEAR(noise_spread(v).mean_variance, 0.15, 1e-6);
+}
+
+TEST(PixelSampling, the_pooled_neyman_bound_spreads_each_variance_over_its_neighbours) {
+  Film v(16, 16);
+  EXPECT_NEAR(noise_spread(v).neyman_sample_ratio_pooled, 1.0, 1e-12);  // no noise at all
+  for (Rgb& p : v.pixels()) p = Rgb(0.25f);
+  EXPECT_NEAR(noise_spread(v).neyman_sample_ratio_pooled, 1.0, 1e-6);  // even noise stays even
+  // One noisy pixel inside: alone it is 1/256 of the pixels; over 3 x 3 it is 9 pixels of a
+  // ninth of its variance each, (9 s/3 / 256)^2 / (s^2 / 256) = 9/256.
+  for (Rgb& p : v.pixels()) p = Rgb(0.0f);
+  v.at(8, 8) = Rgb(9.0f);
+  const NoiseSpread n = noise_spread(v);
+  EXPECT_NEAR(n.neyman_sample_ratio, 1.0 / 256, 1e-9);
+  EXPECT_NEAR(n.neyman_sample_ratio_pooled, 9.0 / 256, 1e-9);
+  // At a corner the neighbourhood is clipped: the corner pixel's own is 2 x 2 (a quarter of
+  // the variance), its two edge neighbours' 2 x 3 (a sixth), the diagonal one's 3 x 3 (a ninth).
+  v.at(8, 8) = Rgb(0.0f);
+  v.at(0, 0) = Rgb(4.0f);
+  const double deviation = (1.0 + 2 * std::sqrt(4.0 / 6) + std::sqrt(4.0 / 9)) / 256;
+  const double variance = (1.0 + 2 * 4.0 / 6 + 4.0 / 9) / 256;
+  EXPECT_NEAR(noise_spread(v).neyman_sample_ratio_pooled, deviation * deviation / variance, 1e-9);
 }
 
 TEST(PixelSampling, sample_variance_needs_unit_weight_samples) {
