@@ -360,7 +360,8 @@ std::optional<BSDFSample> DielectricBSDF::sample(const Vec3& wo_world, float uc,
 // ---- glTF 2.0 metallic-roughness ----
 
 GltfBSDF::GltfBSDF(const Frame& frame, const Rgb& base_color, float metallic, float roughness, float ior,
-                   float transmission, const GltfLayers::Factors& layers, const std::optional<GltfVolume>& volume)
+                   float transmission, const GltfLayers::Factors& layers, const std::optional<GltfVolume>& volume,
+                   const std::optional<Frame>& coat_frame)
     : frame_(frame),
       base_(clamp01(base_color.x), clamp01(base_color.y), clamp01(base_color.z)),
       metallic_(clamp01(metallic)),
@@ -422,6 +423,10 @@ GltfBSDF::GltfBSDF(const Frame& frame, const Rgb& base_color, float metallic, fl
     const float r = clamp01(layers.clearcoat_roughness);
     coat_distribution_ = TrowbridgeReitz(r * r);
     coat_ = coat_weight_ > 0;
+    if (coat_frame) {
+      own_coat_frame_ = true;
+      coat_frame_ = *coat_frame;
+    }
   }
   if (volume && transmission_ > 0 && metallic_ < 1 && !unlit_) {
     volume_ = true;
@@ -466,33 +471,53 @@ Rgb GltfBSDF::metal_fresnel(float cos_theta) const {
 
 float GltfBSDF::coat_fresnel(float cos_o) const { return 0.04f + 0.96f * schlick_weight(cos_o); }
 
-float GltfBSDF::base_scale(float cos_o, float cos_i) const {
+float GltfBSDF::base_scale(float cos_o, float cos_i, float coat_cos_o) const {
   float s = 1.0f;
   if (sheen_)
     s = std::min(1.0f - sheen_max_ * std::min(1.0f, sheen_lobe_.albedo(cos_o)),
                  1.0f - sheen_max_ * std::min(1.0f, sheen_lobe_.albedo(cos_i)));
-  if (coat_) s *= 1.0f - coat_weight_ * coat_fresnel(cos_o);
+  if (coat_) s *= 1.0f - coat_reflectance(coat_cos_o);
   return std::max(0.0f, s);
 }
 
+float GltfBSDF::coat_lobe(const Vec3& wo, const Vec3& wi) const {
+  if (!(wo.z > 0) || !(wi.z > 0)) return 0.0f;
+  // coat_brdf = D V with V = G2 / (4 |N_c·L| |N_c·V|), times |N_c·L|.
+  const Vec3 h = normalize(wo + wi);
+  const float coat = coat_distribution_.D(h) * coat_distribution_.G2(wo, wi) / (4.0f * wo.z);
+  return coat_reflectance(wo.z) * coat;
+}
+
+float GltfBSDF::coat_pdf(const Vec3& wo, const Vec3& wi, float weight) const {
+  if (!(wo.z > 0) || !(wi.z > 0)) return 0.0f;
+  const Vec3 h = normalize(wo + wi);
+  const float c = dot(wo, h);
+  return c > 0 ? weight * coat_distribution_.D_visible(wo, h) / (4.0f * c) : 0.0f;
+}
+
+Vec3 GltfBSDF::coat_mirror(const Vec3& wo) const {
+  return normalize(coat_frame_.to_world(mirror_local(to_coat(wo))));
+}
+
 float GltfBSDF::mirror_probability(const LobeWeights& w, const Vec3& wo) const {
-  return (smooth() ? w.specular : 0.0f) + (coat_ && coat_smooth() ? w.coat : 0.0f) +
+  return (smooth() ? w.specular : 0.0f) + (coat_ && coat_smooth() && !own_coat_frame_ ? w.coat : 0.0f) +
          (volume_ && interface_delta_ ? w.transmission * interface_reflectance(wo) : 0.0f);
 }
 
 Rgb GltfBSDF::mirror_reflectance(const Vec3& wo) const {
   // H = N, so V·H = cos theta_o, and the mirror's L makes the same angle as V.
   Rgb r(0.0f);
+  const float coat_cos_o = coat_ ? coat_cos(wo) : wo.z;
   if (smooth()) {
     const float fw = schlick_weight(wo.z);
     Rgb fd_rgb(f0_ + (1.0f - f0_) * fw);
     if ((layered_specular_ || film_) && metallic_ < 1) fd_rgb = dielectric_fresnel(wo.z) * specular_weight_;
     const Rgb fm = film_ && metallic_ > 0 ? metal_fresnel(wo.z) : base_ + (Rgb(1.0f) - base_) * fw;
-    r = (fd_rgb * ((1.0f - metallic_) * opaque_share()) + fm * metallic_) * base_scale(wo.z, wo.z);
+    r = (fd_rgb * ((1.0f - metallic_) * opaque_share()) + fm * metallic_) * base_scale(wo.z, wo.z, coat_cos_o);
   }
   if (volume_ && interface_delta_)
-    r += Rgb((1.0f - metallic_) * transmission_ * interface_reflectance(wo) * base_scale(wo.z, wo.z));
-  if (coat_ && coat_smooth()) r += Rgb(coat_weight_ * coat_fresnel(wo.z));
+    r += Rgb((1.0f - metallic_) * transmission_ * interface_reflectance(wo) * base_scale(wo.z, wo.z, coat_cos_o));
+  if (coat_ && coat_smooth() && !own_coat_frame_) r += Rgb(coat_reflectance(wo.z));
   return r;
 }
 
@@ -528,42 +553,49 @@ float GltfBSDF::eval_lane(const Vec3& wo, const Vec3& wi, const Lane& l) const {
   // eval_local with every colour at this wavelength; the dielectric's diffuse is weighed by
   // 1 − F at the wavelength (RGB takes max(F) over the channels).
   if (unlit_ || !(wo.z > 0) || wi.z == 0 || !is_finite(wi)) return 0.0f;
-  if (wi.z > 0) {
-    const Vec3 h = normalize(wo + wi);
-    const float c = std::fabs(dot(wo, h));
-    const float fd = metallic_ < 1 ? dielectric_fresnel_lane(c, l) : 0.0f;
-    float f = l.base * ((1.0f - metallic_) * (1.0f - transmission_) * (1.0f - fd) / kPi);
-    if (!smooth()) {
-      const float spec = distribution_.D(h) * distribution_.G2(wo, wi) / (4.0f * wo.z * wi.z);
-      const float fm = metallic_ > 0 ? metal_fresnel_lane(c, l) : 0.0f;
-      f += (fd * (1.0f - metallic_) * opaque_share() + fm * metallic_) * spec;
-    }
-    f *= wi.z;
-    if (volume_) f += (1.0f - metallic_) * transmission_ * interface_eval(wo, wi, kLobeReflection).y;
-    if (sheen_ || coat_) {
-      f *= base_scale(wo.z, wi.z);
-      const float coat_left = coat_ ? 1.0f - coat_weight_ * coat_fresnel(wo.z) : 1.0f;
-      if (sheen_) {
-        const float norm = std::max(1.0f, std::max(sheen_lobe_.albedo(wo.z), sheen_lobe_.albedo(wi.z)));
-        f += l.sheen * coat_left * sheen_lobe_.eval(wo, wi) / norm;
+  const float coat_cos_o = coat_ ? coat_cos(wo) : wo.z;
+  // The base and sheen (and a coat that shares their frame).
+  const auto base = [&]() -> float {
+    if (wi.z > 0) {
+      const Vec3 h = normalize(wo + wi);
+      const float c = std::fabs(dot(wo, h));
+      const float fd = metallic_ < 1 ? dielectric_fresnel_lane(c, l) : 0.0f;
+      float f = l.base * ((1.0f - metallic_) * (1.0f - transmission_) * (1.0f - fd) / kPi);
+      if (!smooth()) {
+        const float spec = distribution_.D(h) * distribution_.G2(wo, wi) / (4.0f * wo.z * wi.z);
+        const float fm = metallic_ > 0 ? metal_fresnel_lane(c, l) : 0.0f;
+        f += (fd * (1.0f - metallic_) * opaque_share() + fm * metallic_) * spec;
       }
-      if (coat_ && !coat_smooth())
-        f += coat_weight_ * coat_fresnel(wo.z) * coat_distribution_.D(h) * coat_distribution_.G2(wo, wi) / (4.0f * wo.z);
+      f *= wi.z;
+      if (volume_) f += (1.0f - metallic_) * transmission_ * interface_eval(wo, wi, kLobeReflection).y;
+      if (sheen_ || coat_) {
+        f *= base_scale(wo.z, wi.z, coat_cos_o);
+        const float coat_left = 1.0f - coat_reflectance(coat_cos_o);
+        if (sheen_) {
+          const float norm = std::max(1.0f, std::max(sheen_lobe_.albedo(wo.z), sheen_lobe_.albedo(wi.z)));
+          f += l.sheen * coat_left * sheen_lobe_.eval(wo, wi) / norm;
+        }
+        if (coat_ && !coat_smooth() && !own_coat_frame_)
+          f += coat_reflectance(wo.z) * coat_distribution_.D(h) * coat_distribution_.G2(wo, wi) / (4.0f * wo.z);
+      }
+      return f;
     }
-    return std::isfinite(f) ? f : 0.0f;
-  }
-  if (volume_) {
-    float f = l.base * (1.0f - metallic_) * transmission_ * interface_eval(wo, wi, kLobeTransmission).y;
-    if (sheen_ || coat_) f *= base_scale(wo.z, -wi.z);
-    return std::isfinite(f) ? f : 0.0f;
-  }
-  if (smooth() || transmission_ <= 0 || metallic_ >= 1) return 0.0f;
-  const Vec3 lt(wi.x, wi.y, -wi.z);
-  const Vec3 h = normalize(wo + lt);
-  const float fd = dielectric_fresnel_lane(std::fabs(dot(wo, h)), l);
-  const float btdf = distribution_.D(h) * distribution_.G2(wo, lt) / (4.0f * wo.z * lt.z);
-  float f = l.base * (1.0f - metallic_) * (1.0f - fd) * transmission_ * btdf * lt.z;
-  if (sheen_ || coat_) f *= base_scale(wo.z, lt.z);
+    if (volume_) {
+      float f = l.base * (1.0f - metallic_) * transmission_ * interface_eval(wo, wi, kLobeTransmission).y;
+      if (sheen_ || coat_) f *= base_scale(wo.z, -wi.z, coat_cos_o);
+      return f;
+    }
+    if (smooth() || transmission_ <= 0 || metallic_ >= 1) return 0.0f;
+    const Vec3 lt(wi.x, wi.y, -wi.z);
+    const Vec3 h = normalize(wo + lt);
+    const float fd = dielectric_fresnel_lane(std::fabs(dot(wo, h)), l);
+    const float btdf = distribution_.D(h) * distribution_.G2(wo, lt) / (4.0f * wo.z * lt.z);
+    float f = l.base * (1.0f - metallic_) * (1.0f - fd) * transmission_ * btdf * lt.z;
+    if (sheen_ || coat_) f *= base_scale(wo.z, lt.z, coat_cos_o);
+    return f;
+  };
+  float f = base();
+  if (coat_ && !coat_smooth() && own_coat_frame_) f += coat_lobe(to_coat(wo), to_coat(wi));
   return std::isfinite(f) ? f : 0.0f;
 }
 
@@ -583,8 +615,15 @@ bool GltfBSDF::sample_weight_spectral(const Vec3& wo_world, const BSDFSample& s,
     for (int k = 0; k < n; ++k) out[k] = eval_lane(wo, wi, lane(lambda[k])) / s.pdf;
     return true;
   }
+  const float coat_cos_o = coat_ ? coat_cos(wo) : wo.z;
+  if (own_coat_frame_ && coat_ && coat_smooth() && !(s.lobe & kLobeTransmission) && s.wi == coat_mirror(wo)) {
+    // The coat's own mirror, which sample() returns in exactly this direction: c F_c, the
+    // same at every wavelength.
+    for (int k = 0; k < n; ++k) out[k] = coat_reflectance(coat_cos_o) / s.pdf;
+    return true;
+  }
   // The delta lobes of sample(): the mirror or straight through the sheet.
-  const float scale = base_scale(wo.z, wo.z);
+  const float scale = base_scale(wo.z, wo.z, coat_cos_o);
   for (int k = 0; k < n; ++k) {
     const Lane l = lane(lambda[k]);
     const float fd = metallic_ < 1 ? dielectric_fresnel_lane(wo.z, l) : 0.0f;
@@ -597,7 +636,7 @@ bool GltfBSDF::sample_weight_spectral(const Vec3& wo_world, const BSDFSample& s,
         r = (fd * (1.0f - metallic_) * opaque_share() + (metallic_ > 0 ? metal_fresnel_lane(wo.z, l) : 0.0f) * metallic_) *
             scale;
       if (volume_ && interface_delta_) r += (1.0f - metallic_) * transmission_ * interface_reflectance(wo) * scale;
-      if (coat_ && coat_smooth()) r += coat_weight_ * coat_fresnel(wo.z);
+      if (coat_ && coat_smooth() && !own_coat_frame_) r += coat_reflectance(wo.z);
     }
     out[k] = r / s.pdf;
   }
@@ -624,10 +663,11 @@ GltfBSDF::LobeWeights GltfBSDF::lobe_weights(const Vec3& wo) const {
   // at least 1% so that every direction eval() reaches has a positive pdf.
   LobeWeights w;
   if (unlit_) return w;
-  // The layers' estimates cost a film evaluation or two: kept for the last N·V asked (an
-  // integrator asks for one wo, through sample() and pdf(), many times).
+  // The layers' estimates cost a film evaluation or two: kept for the last N·V (and N_c·V)
+  // asked (an integrator asks for one wo, through sample() and pdf(), many times).
   const bool layered = film_ || sheen_ || coat_;
-  if (layered && wo.z == cached_cos_) return cached_weights_;
+  const float coat_cos_o = coat_ ? coat_cos(wo) : wo.z;
+  if (layered && wo.z == cached_cos_ && (!own_coat_frame_ || coat_cos_o == cached_coat_cos_)) return cached_weights_;
   const float fw = schlick_weight(wo.z);
   float fd = f0_ + (1.0f - f0_) * fw;
   float fd_max = fd;
@@ -652,14 +692,15 @@ GltfBSDF::LobeWeights GltfBSDF::lobe_weights(const Vec3& wo) const {
   }
   if (sheen_ || coat_) {
     // The base's share is what the layers above leave of it at N·V.
-    const float scale = base_scale(wo.z, wo.z);
+    const float scale = base_scale(wo.z, wo.z, coat_cos_o);
     w.specular *= scale;
     w.diffuse *= scale;
     w.transmission *= scale;
-    const float coat_left = coat_ ? 1.0f - coat_weight_ * coat_fresnel(wo.z) : 1.0f;
+    const float coat_left = 1.0f - coat_reflectance(coat_cos_o);
     if (sheen_)
       w.sheen = std::max(0.01f, coat_left * luminance(sheen_color_) * std::min(1.0f, sheen_lobe_.albedo(wo.z)));
-    if (coat_) w.coat = std::max(0.01f, coat_weight_ * coat_fresnel(wo.z));
+    // A viewer at or below the coat's own normal sees no coat: it gets no samples.
+    if (coat_ && coat_cos_o > 0) w.coat = std::max(0.01f, coat_reflectance(coat_cos_o));
   }
   const float total = w.diffuse + w.specular + w.transmission + w.sheen + w.coat;
   w.diffuse /= total;
@@ -669,6 +710,7 @@ GltfBSDF::LobeWeights GltfBSDF::lobe_weights(const Vec3& wo) const {
   w.coat /= total;
   if (layered) {
     cached_cos_ = wo.z;
+    cached_coat_cos_ = coat_cos_o;
     cached_weights_ = w;
   }
   return w;
@@ -677,60 +719,67 @@ GltfBSDF::LobeWeights GltfBSDF::lobe_weights(const Vec3& wo) const {
 Rgb GltfBSDF::eval_local(const Vec3& wo, const Vec3& wi, uint8_t which) const {
   if (unlit_ || !(wo.z > 0) || wi.z == 0 || !is_finite(wi)) return Rgb(0.0f);
   const bool extended = layered_specular_ || film_;
-  if (wi.z > 0) {
-    const Vec3 h = normalize(wo + wi);
-    const float c = std::fabs(dot(wo, h));
-    const float fw = schlick_weight(c);
-    float fd = f0_ + (1.0f - f0_) * fw;
-    Rgb fd_rgb(fd);
-    if (extended && metallic_ < 1) {
-      fd_rgb = dielectric_fresnel(c) * specular_weight_;
-      fd = max_component(fd_rgb);
-    }
-    Rgb f(0.0f);
-    if (includes(which, kLobeDiffuse, kLobeReflection))
-      f += base_ * ((1.0f - metallic_) * (1.0f - transmission_) * (1.0f - fd) / kPi);
-    if (!smooth() && includes(which, kLobeGlossy, kLobeReflection)) {
-      // specular_brdf = V D with V = G2 / (4 |N·L| |N·V|).
-      const float spec = distribution_.D(h) * distribution_.G2(wo, wi) / (4.0f * wo.z * wi.z);
-      const Rgb fm = film_ && metallic_ > 0 ? metal_fresnel(c) : base_ + (Rgb(1.0f) - base_) * fw;
-      f += (fd_rgb * ((1.0f - metallic_) * opaque_share()) + fm * metallic_) * spec;
-    }
-    f = f * wi.z;
-    if (volume_) f += interface_eval(wo, wi, which) * ((1.0f - metallic_) * transmission_);
-    if (sheen_ || coat_) {
-      f = f * base_scale(wo.z, wi.z);
-      if (includes(which, kLobeGlossy, kLobeReflection)) {
-        const float coat_left = coat_ ? 1.0f - coat_weight_ * coat_fresnel(wo.z) : 1.0f;
-        if (sheen_) {
-          // The lobe kept to an albedo of at most 1 (CharlieSheen::albedo), symmetrically.
-          const float norm = std::max(1.0f, std::max(sheen_lobe_.albedo(wo.z), sheen_lobe_.albedo(wi.z)));
-          f += sheen_color_ * (coat_left * sheen_lobe_.eval(wo, wi) / norm);
-        }
-        if (coat_ && !coat_smooth()) {
-          const float coat = coat_distribution_.D(h) * coat_distribution_.G2(wo, wi) / (4.0f * wo.z);
-          f += Rgb(coat_weight_ * coat_fresnel(wo.z) * coat);
+  const float coat_cos_o = coat_ ? coat_cos(wo) : wo.z;
+  // The base and sheen (and a rough coat that shares their frame), before the final check.
+  const auto base = [&]() -> Rgb {
+    if (wi.z > 0) {
+      const Vec3 h = normalize(wo + wi);
+      const float c = std::fabs(dot(wo, h));
+      const float fw = schlick_weight(c);
+      float fd = f0_ + (1.0f - f0_) * fw;
+      Rgb fd_rgb(fd);
+      if (extended && metallic_ < 1) {
+        fd_rgb = dielectric_fresnel(c) * specular_weight_;
+        fd = max_component(fd_rgb);
+      }
+      Rgb f(0.0f);
+      if (includes(which, kLobeDiffuse, kLobeReflection))
+        f += base_ * ((1.0f - metallic_) * (1.0f - transmission_) * (1.0f - fd) / kPi);
+      if (!smooth() && includes(which, kLobeGlossy, kLobeReflection)) {
+        // specular_brdf = V D with V = G2 / (4 |N·L| |N·V|).
+        const float spec = distribution_.D(h) * distribution_.G2(wo, wi) / (4.0f * wo.z * wi.z);
+        const Rgb fm = film_ && metallic_ > 0 ? metal_fresnel(c) : base_ + (Rgb(1.0f) - base_) * fw;
+        f += (fd_rgb * ((1.0f - metallic_) * opaque_share()) + fm * metallic_) * spec;
+      }
+      f = f * wi.z;
+      if (volume_) f += interface_eval(wo, wi, which) * ((1.0f - metallic_) * transmission_);
+      if (sheen_ || coat_) {
+        f = f * base_scale(wo.z, wi.z, coat_cos_o);
+        if (includes(which, kLobeGlossy, kLobeReflection)) {
+          const float coat_left = 1.0f - coat_reflectance(coat_cos_o);
+          if (sheen_) {
+            // The lobe kept to an albedo of at most 1 (CharlieSheen::albedo), symmetrically.
+            const float norm = std::max(1.0f, std::max(sheen_lobe_.albedo(wo.z), sheen_lobe_.albedo(wi.z)));
+            f += sheen_color_ * (coat_left * sheen_lobe_.eval(wo, wi) / norm);
+          }
+          if (coat_ && !coat_smooth() && !own_coat_frame_) f += Rgb(coat_lobe(wo, wi));
         }
       }
+      return f;
     }
-    return is_finite(f) ? f : Rgb(0.0f);
-  }
-  if (volume_) {
-    // Refracted into (or out of) the volume, tinted by the base colour.
-    Rgb f = base_ * interface_eval(wo, wi, which) * ((1.0f - metallic_) * transmission_);
-    if (sheen_ || coat_) f = f * base_scale(wo.z, -wi.z);
-    return is_finite(f) ? f : Rgb(0.0f);
-  }
-  if (smooth() || transmission_ <= 0 || metallic_ >= 1 || !includes(which, kLobeGlossy, kLobeTransmission))
-    return Rgb(0.0f);
-  // KHR_materials_transmission, thin-walled: the specular BRDF of L mirrored to V's side.
-  const Vec3 l(wi.x, wi.y, -wi.z);
-  const Vec3 h = normalize(wo + l);
-  const float c = std::fabs(dot(wo, h));
-  const float fd = extended ? specular_weight_ * max_component(dielectric_fresnel(c)) : f0_ + (1.0f - f0_) * schlick_weight(c);
-  const float btdf = distribution_.D(h) * distribution_.G2(wo, l) / (4.0f * wo.z * l.z);
-  Rgb f = base_ * ((1.0f - metallic_) * (1.0f - fd) * transmission_ * btdf * l.z);
-  if (sheen_ || coat_) f = f * base_scale(wo.z, l.z);
+    if (volume_) {
+      // Refracted into (or out of) the volume, tinted by the base colour.
+      Rgb f = base_ * interface_eval(wo, wi, which) * ((1.0f - metallic_) * transmission_);
+      if (sheen_ || coat_) f = f * base_scale(wo.z, -wi.z, coat_cos_o);
+      return f;
+    }
+    if (smooth() || transmission_ <= 0 || metallic_ >= 1 || !includes(which, kLobeGlossy, kLobeTransmission))
+      return Rgb(0.0f);
+    // KHR_materials_transmission, thin-walled: the specular BRDF of L mirrored to V's side.
+    const Vec3 l(wi.x, wi.y, -wi.z);
+    const Vec3 h = normalize(wo + l);
+    const float c = std::fabs(dot(wo, h));
+    const float fd = extended ? specular_weight_ * max_component(dielectric_fresnel(c)) : f0_ + (1.0f - f0_) * schlick_weight(c);
+    const float btdf = distribution_.D(h) * distribution_.G2(wo, l) / (4.0f * wo.z * l.z);
+    Rgb f = base_ * ((1.0f - metallic_) * (1.0f - fd) * transmission_ * btdf * l.z);
+    if (sheen_ || coat_) f = f * base_scale(wo.z, l.z, coat_cos_o);
+    return f;
+  };
+  Rgb f = base();
+  // A coat on its own normal reflects over its own hemisphere, whichever side of the base's
+  // wi lies on.
+  if (coat_ && !coat_smooth() && own_coat_frame_ && includes(which, kLobeGlossy, kLobeReflection))
+    f += Rgb(coat_lobe(to_coat(wo), to_coat(wi)));
   return is_finite(f) ? f : Rgb(0.0f);
 }
 
@@ -743,7 +792,7 @@ float GltfBSDF::pdf_local(const Vec3& wo, const Vec3& wi) const {
     const Vec3 h = normalize(wo + wi);
     const float c = dot(wo, h);
     if (!smooth() && c > 0) p += w.specular * distribution_.D_visible(wo, h) / (4.0f * c);
-    if (coat_ && !coat_smooth() && c > 0) p += w.coat * coat_distribution_.D_visible(wo, h) / (4.0f * c);
+    if (coat_ && !coat_smooth() && !own_coat_frame_) p += coat_pdf(wo, wi, w.coat);
     if (volume_) p += w.transmission * interface_.pdf(frame_.to_world(wo), frame_.to_world(wi));
   } else if (volume_) {
     p = w.transmission * interface_.pdf(frame_.to_world(wo), frame_.to_world(wi));
@@ -753,6 +802,7 @@ float GltfBSDF::pdf_local(const Vec3& wo, const Vec3& wi) const {
     const float c = dot(wo, h);
     if (c > 0) p = w.transmission * distribution_.D_visible(wo, h) / (4.0f * c);
   }
+  if (coat_ && !coat_smooth() && own_coat_frame_) p += coat_pdf(to_coat(wo), to_coat(wi), w.coat);
   return std::isfinite(p) ? p : 0.0f;
 }
 
@@ -780,6 +830,9 @@ std::optional<BSDFSample> GltfBSDF::sample(const Vec3& wo_world, float uc, float
   if (diffuse || sheen) {
     wi = cosine_hemisphere(u1, u2);
     lobe = kLobeReflection | (diffuse ? kLobeDiffuse : kLobeGlossy);
+  } else if (coat && coat_smooth() && own_coat_frame_) {
+    // The smooth coat's mirror about its own normal: a delta lobe of its own.
+    return delta_sample(coat_mirror(wo), w.coat, Rgb(coat_reflectance(coat_cos(wo))) / w.coat, kLobeReflection);
   } else if ((coat && coat_smooth()) || (specular && smooth())) {
     // The mirror: the smooth coat's, the smooth base's, or both, which share its direction
     // and so are one delta lobe, chosen with the probability of either.
@@ -795,27 +848,30 @@ std::optional<BSDFSample> GltfBSDF::sample(const Vec3& wo_world, float uc, float
       if (s->lobe & kLobeReflection)  // the mirror, shared with the smooth base and coat
         return delta_sample(frame_.to_world(mirror_local(wo)), mirror_probability(w, wo),
                             mirror_reflectance(wo) / mirror_probability(w, wo), kLobeReflection);
-      const Rgb transmittance =
-          base_ * ((1.0f - metallic_) * transmission_ * interface_transmittance(wo) * base_scale(wo.z, wo.z));
+      const Rgb transmittance = base_ * ((1.0f - metallic_) * transmission_ * interface_transmittance(wo) *
+                                         base_scale(wo.z, wo.z, coat_ ? coat_cos(wo) : wo.z));
       const float probability = w.transmission * s->pdf;
       return delta_sample(s->wi, probability, transmittance / probability, kLobeTransmission);
     }
     wi = frame_.to_local(s->wi);
     lobe = s->lobe;
   } else if (coat) {
-    const Vec3 wm = coat_distribution_.sample_visible(wo, u1, u2);
-    const float c = dot(wo, wm);
+    // The coat's visible normals, in its own frame.
+    const Vec3 o = to_coat(wo);
+    const Vec3 wm = coat_distribution_.sample_visible(o, u1, u2);
+    const float c = dot(o, wm);
     if (!(c > 0)) return std::nullopt;
-    wi = wm * (2.0f * c) - wo;
-    if (!(wi.z > 0)) return std::nullopt;
+    const Vec3 r = wm * (2.0f * c) - o;
+    if (!(r.z > 0)) return std::nullopt;
+    wi = from_coat(r);
     lobe = kLobeReflection | kLobeGlossy;
   } else if (smooth()) {
     // Straight through the sheet, under what the layers above leave of it.
     const float fw = schlick_weight(wo.z);
     Rgb fd_rgb(f0_ + (1.0f - f0_) * fw);
     if ((layered_specular_ || film_) && metallic_ < 1) fd_rgb = dielectric_fresnel(wo.z) * specular_weight_;
-    const Rgb transmittance =
-        base_ * ((1.0f - metallic_) * (1.0f - max_component(fd_rgb)) * transmission_ * base_scale(wo.z, wo.z));
+    const Rgb transmittance = base_ * ((1.0f - metallic_) * (1.0f - max_component(fd_rgb)) * transmission_ *
+                                       base_scale(wo.z, wo.z, coat_ ? coat_cos(wo) : wo.z));
     return delta_sample(-wo_world, w.transmission, transmittance / w.transmission, kLobeTransmission);
   } else {
     const Vec3 wm = distribution_.sample_visible(wo, u1, u2);

@@ -175,9 +175,15 @@ class DielectricBSDF final : public BSDF {
 //   (grazing angles, low roughness) the lobe is divided by max(1, E(N·V), E(N·L)) and E
 //   read as min(E, 1), so that the layer never returns more light than it receives.
 // - KHR_materials_clearcoat: fresnel_coat = mix(base, coat_brdf, c F_c), coat_brdf the GGX
-//   D V of the coat's roughness and F_c Schlick's of index 1.5 at N·V (the extension's
+//   D V of the coat's roughness and F_c Schlick's of index 1.5 at N_c·V (the extension's
 //   definition; it conserves energy, since the coat reflects at most c F_c and the base gets
-//   1 − c F_c). The coat uses the base's shading normal: its own normal map is not read.
+//   1 − c F_c). N_c is the coat's own normal: `coat_frame.n` where one is given (the
+//   extension's clearcoatNormalTexture, or the normal before the base's normal map), else
+//   the base's. The coat's lobe, its F_c and the 1 − c F_c it leaves the base are all
+//   measured in that frame; the base, sheen included, stays in `frame`. eval() then sums
+//   c F_c(N_c·V) D V |N_c·L| over the coat's hemisphere and (1 − c F_c) f_base |N·L| over
+//   the base's, each lobe with the cosine of its own normal, as shading normals do. With a
+//   frame of its own a smooth coat's mirror is a delta lobe apart from the base's.
 // - KHR_materials_unlit: no lobes at all (the material's emission shows its base colour).
 //
 // Transmission into a volume (KHR_materials_volume, a GltfVolume given): specular_btdf is the
@@ -211,9 +217,12 @@ class GltfBSDF final : public BSDF {
   // base_color in [0, 1] per channel (linear), metallic, roughness (perceptual: alpha =
   // roughness²) and transmission clamped to [0, 1]; an ior below 1 or not finite reads as 1.5.
   // frame.n lies on the viewer's side; with a volume, `volume.front` says where the outside is.
+  // `coat_frame`, where given, is the clearcoat's own (its n on the viewer's side too; a
+  // viewer at or below it sees no coat).
   GltfBSDF(const Frame& frame, const Rgb& base_color, float metallic, float roughness, float ior = 1.5f,
            float transmission = 0.0f, const GltfLayers::Factors& layers = GltfLayers::Factors{},
-           const std::optional<GltfVolume>& volume = std::nullopt);
+           const std::optional<GltfVolume>& volume = std::nullopt,
+           const std::optional<Frame>& coat_frame = std::nullopt);
   uint8_t lobes() const override;
   Rgb eval(const Vec3& wo, const Vec3& wi, uint8_t which = kLobeAll) const override;
   std::optional<BSDFSample> sample(const Vec3& wo, float uc, float u1, float u2) const override;
@@ -242,11 +251,26 @@ class GltfBSDF final : public BSDF {
   bool smooth() const { return distribution_.effectively_smooth(); }
   bool coat_smooth() const { return coat_distribution_.effectively_smooth(); }
   // What the layers above the base leave of it: the sheen's albedo scaling for cos_o and
-  // cos_i, times the coat's 1 − c F_c(cos_o).
-  float base_scale(float cos_o, float cos_i) const;
+  // cos_i (the base's), times the coat's 1 − c F_c(coat_cos_o).
+  float base_scale(float cos_o, float cos_i, float coat_cos_o) const;
   float coat_fresnel(float cos_o) const;
-  // The mirror delta lobe (the smooth base's and the smooth coat's, in one direction): its
-  // probability in sample() and its reflectance.
+  // c F_c at N_c·V = coat_cos_o: what the coat reflects, 0 for a viewer not above it.
+  float coat_reflectance(float coat_cos_o) const {
+    return coat_ && coat_cos_o > 0 ? coat_weight_ * coat_fresnel(coat_cos_o) : 0.0f;
+  }
+  // A direction local to frame_ in the coat's frame, and back; the identity without a frame
+  // of its own. coat_cos is N_c·w.
+  Vec3 to_coat(const Vec3& w) const { return own_coat_frame_ ? coat_frame_.to_local(frame_.to_world(w)) : w; }
+  Vec3 from_coat(const Vec3& w) const { return own_coat_frame_ ? frame_.to_local(coat_frame_.to_world(w)) : w; }
+  float coat_cos(const Vec3& w) const { return own_coat_frame_ ? dot(frame_.to_world(w), coat_frame_.n) : w.z; }
+  // The rough coat's lobe c F_c D V |N_c·L| and its sampling density (times `weight`), for
+  // directions in the coat's frame.
+  float coat_lobe(const Vec3& wo_coat, const Vec3& wi_coat) const;
+  float coat_pdf(const Vec3& wo_coat, const Vec3& wi_coat, float weight) const;
+  // The smooth coat's mirror direction (world), where the coat has a frame of its own.
+  Vec3 coat_mirror(const Vec3& wo_local) const;
+  // The mirror delta lobe (the smooth base's, and the smooth coat's where it shares the
+  // base's frame, in one direction): its probability in sample() and its reflectance.
   float mirror_probability(const LobeWeights& w, const Vec3& wo_local) const;
   Rgb mirror_reflectance(const Vec3& wo_local) const;
   // One wavelength of the film's spectral evaluation.
@@ -276,6 +300,8 @@ class GltfBSDF final : public BSDF {
   CharlieSheen sheen_lobe_{1.0f};
   float coat_weight_ = 0;
   TrowbridgeReitz coat_distribution_{0.0f};
+  bool own_coat_frame_ = false;  // coat_frame_ is the coat's; else it shares frame_
+  Frame coat_frame_{};
   // KHR_materials_volume: the refracting interface (untinted: the base colour is applied here),
   // used where volume_ is set; its reflection is a delta lobe when interface_delta_.
   bool volume_ = false, interface_delta_ = false;
@@ -293,6 +319,7 @@ class GltfBSDF final : public BSDF {
   // volume (the interface carries the rest), 1 without.
   float opaque_share() const { return volume_ ? 1.0f - transmission_ : 1.0f; }
   mutable float cached_cos_ = -1.0f;  // lobe_weights' last N·V (a BSDF serves one thread)
+  mutable float cached_coat_cos_ = -1.0f;  // and N_c·V, where the coat has its own frame
   mutable LobeWeights cached_weights_;
 };
 
