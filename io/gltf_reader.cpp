@@ -417,8 +417,18 @@ class MaterialReader {
       lf.clearcoat_roughness = scalar(*e, x, "clearcoatRoughnessFactor", 0.0f, 0.0f, 1.0f);
       layers.clearcoat_texture = texture_info(*e, "clearcoatTexture", false, m.name);
       layers.clearcoat_roughness_texture = texture_info(*e, "clearcoatRoughnessTexture", false, m.name);
-      if (e->Has("clearcoatNormalTexture"))
-        warn_once("clearcoat normal maps are not applied; the coat uses the base's shading normal");
+      // The coat's own normal map, on the base's tangents (the extension); without one the
+      // coat keeps the normal the base's map starts from.
+      layers.clearcoat_normal_texture = texture_info(*e, "clearcoatNormalTexture", false, m.name);
+      if (e->Has("clearcoatNormalTexture")) {
+        const tinygltf::Value& info = e->Get("clearcoatNormalTexture");
+        if (info.Has("scale")) {
+          const tinygltf::Value& v = info.Get("scale");
+          const double scale = v.IsNumber() ? v.GetNumberAsDouble() : NAN;
+          if (!std::isfinite(scale) || !std::isfinite(float(scale))) bad(x, "clearcoatNormalTexture.scale", "a finite number");
+          layers.clearcoat_normal_scale = float(scale);
+        }
+      }
     }
     if (const tinygltf::Value* e = extension(g.extensions, "KHR_materials_sheen")) {
       const std::string x = "KHR_materials_sheen";
@@ -1199,10 +1209,14 @@ Scene scene_from_model(tinygltf::Model& model, const EncodedImages& images, cons
   for (int root : roots) walk(model, root, Affine3::identity(), 0, nodes, path, on_path);
 
   const AccessorReader reader(model, path);
+  // The base's normal map, else the clearcoat's, decides the set: the coat's map shares the
+  // base's tangents (KHR_materials_clearcoat).
   const auto tangent_set = [&scene](uint32_t material) {
     const Material& m = scene.materials[material];
-    if (!m.normal_texture) return -1;
-    const auto* mapped = dynamic_cast<const MappedTexture*>(m.normal_texture.get());
+    const Texture* map = m.normal_texture.get();
+    if (!map && m.layers.factors.has_clearcoat()) map = m.layers.clearcoat_normal_texture.get();
+    if (!map) return -1;
+    const auto* mapped = dynamic_cast<const MappedTexture*>(map);
     return mapped ? mapped->set() : 0;
   };
   // COLOR_0 multiplies the base colour of the materials of the meshes that have it.

@@ -28,8 +28,8 @@ struct MetallicRoughness {
 // _unlit. Defaults leave the base material unchanged.
 struct GltfLayers {
   struct Factors {
-    // KHR_materials_clearcoat: a GGX layer of index 1.5 over everything below it. The coat
-    // uses the base's shading normal (its own normal map is not read).
+    // KHR_materials_clearcoat: a GGX layer of index 1.5 over everything below it, on its own
+    // normal (Hit::coat_normal: its normal map, else the normal before the base's map).
     float clearcoat = 0.0f, clearcoat_roughness = 0.0f;  // weight; perceptual roughness
     // KHR_materials_sheen: Charlie sheen (Estevez & Kulla 2017) with albedo scaling of the base.
     Rgb sheen_color{0, 0, 0};
@@ -52,6 +52,11 @@ struct GltfLayers {
   Factors factors;
   std::shared_ptr<const Texture> clearcoat_texture;            // R
   std::shared_ptr<const Texture> clearcoat_roughness_texture;  // G
+  // The coat's tangent-space normal map (clearcoatNormalTexture), as Material::normal_texture
+  // on the base's tangent frame, its X and Y scaled by clearcoat_normal_scale. Read where the
+  // hit is built (Scene::surface_at), not by at(): it is not a factor.
+  std::shared_ptr<const Texture> clearcoat_normal_texture;
+  float clearcoat_normal_scale = 1.0f;
   std::shared_ptr<const Texture> sheen_color_texture;          // RGB (sRGB)
   std::shared_ptr<const Texture> sheen_roughness_texture;      // A
   std::shared_ptr<const Texture> specular_texture;             // A

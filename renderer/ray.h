@@ -46,6 +46,12 @@ struct Hit {
   // the normal map's tangent space is built on; zero elsewhere.
   Vec3 shading_tangent{0, 0, 0};
   float bitangent_sign = 1;
+  // KHR_materials_clearcoat: the coat's own unit normal where it differs from
+  // shading_normal, which then carries the base's normal map: the coat's normal map
+  // (clearcoatNormalTexture) applied to the interpolated normal, or the interpolated normal
+  // itself when only the base is normal-mapped. Zero where the coat shares shading_normal
+  // (and on every surface without a coat).
+  Vec3 coat_normal{0, 0, 0};
   PrimitiveRef primitive;
   uint32_t material = 0;
 };

@@ -304,31 +304,46 @@ Vec3 valid_reflection_normal(const Vec3& ng, const Vec3& wo, const Vec3& n) {
   return normalize(n * (1 - hi) + ng * hi);
 }
 
-// The shading normal of a tangent-space normal map (glTF normalTexture): the texel's RGB in
-// [0, 1] encodes a unit vector in [−1, 1]³ in the frame (tangent, bitangent, normal), with
-// bitangent = cross(normal, tangent) · sign (glTF §3.7.2.1), X and Y scaled by the
-// material's normalTexture.scale.
-void apply_normal_map(const Material& m, const Ray& ray, Hit& hit) {
-  const Vec3 n = hit.shading_normal;
+// The shading normal of a tangent-space normal map on the interpolated normal `n` (glTF
+// normalTexture, and KHR_materials_clearcoat's clearcoatNormalTexture on the same tangents):
+// the texel's RGB in [0, 1] encodes a unit vector in [−1, 1]³ in the frame (tangent,
+// bitangent, normal), with bitangent = cross(normal, tangent) · sign (glTF §3.7.2.1), X and Y
+// scaled by the map's scale. `n` itself where the frame or the texel is degenerate.
+Vec3 mapped_normal(const Texture& map, float scale, const Vec3& n, const Ray& ray, const Hit& hit) {
   Vec3 t = hit.shading_tangent - n * dot(n, hit.shading_tangent);
   const float t_len = length(t);
-  if (!(t_len > 1e-12f)) return;  // degenerate texture coordinates: no tangent frame
+  if (!(t_len > 1e-12f)) return n;  // degenerate texture coordinates: no tangent frame
   t = t / t_len;
   const Vec3 b = cross(n, t) * hit.bitangent_sign;
-  const Rgb texel = m.normal_texture->lookup(hit.attributes).rgb;
-  const Vec3 local((2 * texel.x - 1) * m.normal_scale, (2 * texel.y - 1) * m.normal_scale, 2 * texel.z - 1);
+  const Rgb texel = map.lookup(hit.attributes).rgb;
+  const Vec3 local((2 * texel.x - 1) * scale, (2 * texel.y - 1) * scale, 2 * texel.z - 1);
   Vec3 mapped = t * local.x + b * local.y + n * local.z;
   const float mapped_len = length(mapped);
-  if (!(mapped_len > 0) || !std::isfinite(mapped_len)) return;
+  if (!(mapped_len > 0) || !std::isfinite(mapped_len)) return n;
   mapped = mapped / mapped_len;
   const float d_len = length(ray.direction);
-  if (!(d_len > 0)) return;
+  if (!(d_len > 0)) return n;
   const Vec3 wo = ray.direction / -d_len;
   // Work on the viewer's side of the surface, where the reflection must stay.
   const bool front = dot(wo, hit.geometric_normal) >= 0;
   const Vec3 ng = front ? hit.geometric_normal : -hit.geometric_normal;
   const Vec3 fixed = valid_reflection_normal(ng, wo, front ? mapped : -mapped);
-  hit.shading_normal = front ? fixed : -fixed;
+  return front ? fixed : -fixed;
+}
+
+// The normal maps of a hit with tangents: the base's onto the shading normal, and a
+// clearcoat's normal (Hit::coat_normal) where it differs from that: its own map on the
+// interpolated normal, or the interpolated normal itself under the base's map (the
+// extension: the coat is not normal-mapped by the base's map).
+void apply_normal_maps(const Material& m, const Ray& ray, Hit& hit) {
+  const Vec3 interpolated = hit.shading_normal;
+  if (m.normal_texture) hit.shading_normal = mapped_normal(*m.normal_texture, m.normal_scale, interpolated, ray, hit);
+  if (!m.layers.factors.has_clearcoat()) return;
+  const Vec3 coat = m.layers.clearcoat_normal_texture
+                        ? mapped_normal(*m.layers.clearcoat_normal_texture, m.layers.clearcoat_normal_scale,
+                                        interpolated, ray, hit)
+                        : interpolated;
+  if (coat != hit.shading_normal) hit.coat_normal = coat;
 }
 
 }  // namespace
@@ -376,7 +391,7 @@ Hit Scene::surface_at(const Ray& ray, const RawHit& raw) const {
   }
   if (hit.shading_tangent != Vec3(0.0f)) {
     const Material& m = materials[hit.material];
-    if (m.normal_texture) apply_normal_map(m, ray, hit);
+    if (m.normal_texture || m.layers.clearcoat_normal_texture) apply_normal_maps(m, ray, hit);
   }
   return hit;
 }

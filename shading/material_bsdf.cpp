@@ -2,12 +2,20 @@
 
 namespace durer {
 
-Vec3 viewer_side_normal(const Hit& hit, const Vec3& wo) {
+namespace {
+
+// `normal` (the hit's shading normal or its coat's) turned to the viewer's side, the
+// geometric normal standing in where it faces away.
+Vec3 viewer_side(const Vec3& normal, const Hit& hit, const Vec3& wo) {
   const bool front = dot(wo, hit.geometric_normal) > 0;
-  const Vec3 n = front ? hit.shading_normal : -hit.shading_normal;
+  const Vec3 n = front ? normal : -normal;
   if (dot(n, wo) > 0) return n;
   return front ? hit.geometric_normal : -hit.geometric_normal;
 }
+
+}  // namespace
+
+Vec3 viewer_side_normal(const Hit& hit, const Vec3& wo) { return viewer_side(hit.shading_normal, hit, wo); }
 
 namespace {
 
@@ -50,8 +58,15 @@ const BSDF& make_bsdf(const Material& m, const Hit& hit, const Vec3& wo, float e
       std::optional<GltfVolume> volume;
       if (m.bounds_a_medium() && p.transmission > 0 && !layers.unlit)
         volume = GltfVolume{Frame::from_normal(front_normal(hit)), eta, dot(wo, hit.geometric_normal) < 0};
+      // KHR_materials_clearcoat: the coat on its own normal where the hit has one, guarded
+      // as the base's is; a frame of its own only where that differs from the base's.
+      std::optional<Frame> coat_frame;
+      if (layers.has_clearcoat() && hit.coat_normal != Vec3(0.0f)) {
+        const Vec3 nc = viewer_side(hit.coat_normal, hit, wo);
+        if (nc != n) coat_frame = Frame::from_normal(nc);
+      }
       return storage.emplace<GltfBSDF>(Frame::from_normal(n), p.base_color, p.metallic, p.roughness, m.ior,
-                                       p.transmission, layers, volume);
+                                       p.transmission, layers, volume, coat_frame);
     }
   }
   return storage.emplace<PhongBSDF>(m, n, 1.0f);
