@@ -75,12 +75,11 @@ inline Chi2 pooled_chi2(const std::vector<double>& observed, const std::vector<d
 }
 
 // The probability mass of cell (a, b) of the sphere binned in n_theta × n_phi cells of equal
-// angles, by the midpoint rule on kSub × kSub sub-cells: the expected share of the samples that
-// fall there. `pdf(x, y, z)` is the density per steradian of the unit direction (x, y, z), with
-// theta measured from +z.
+// angles, by the midpoint rule on kSub × kSub sub-cells (6 unless told): the expected share of
+// the samples that fall there. `pdf(x, y, z)` is the density per steradian of the unit
+// direction (x, y, z), with theta measured from +z.
 template <typename Pdf>
-double pdf_over_sphere_cell(const Pdf& pdf, int a, int b, int n_theta, int n_phi) {
-  constexpr int kSub = 6;
+double pdf_over_sphere_cell(const Pdf& pdf, int a, int b, int n_theta, int n_phi, int kSub = 6) {
   const double dt = M_PI / n_theta, dp = 2 * M_PI / n_phi;
   double sum = 0;
   for (int i = 0; i < kSub; ++i)
