@@ -368,13 +368,6 @@ TEST(ClearcoatFrameSampling, directions_follow_pdf_and_mean_weight_is_the_integr
         }
       expected.back() = std::max(0.0, (1.0 - covered) * kSamples);
       const testing::Chi2 chi2 = testing::pooled_chi2(observed, expected);
-      if (getenv("COAT_DEBUG")) {
-        std::vector<std::pair<double,int>> worst;
-        for (int k = 0; k < kTheta * kPhi; ++k) if (expected[k] >= 5) worst.push_back({(observed[k]-expected[k])*(observed[k]-expected[k])/expected[k], k});
-        std::sort(worst.rbegin(), worst.rend());
-        for (int k = 0; k < 6; ++k) std::printf("  cell theta %d phi %d obs %.0f exp %.1f\n", worst[k].second / kPhi, worst[k].second % kPhi, observed[worst[k].second], expected[worst[k].second]);
-        std::printf("  delta/none obs %.0f exp %.1f\n", observed.back(), expected.back());
-      }
       EXPECT_EQ(inconsistent, 0) << c.name;
       EXPECT_GT(chi2.p_value, significance) << c.name << " cos_o " << cos_o << " chi2 " << chi2.statistic << " dof " << chi2.dof;
       const Rgb mean = weight_sum / float(kSamples);
@@ -442,6 +435,39 @@ TEST(ClearcoatFrame, a_coat_frame_equal_to_the_bases_evaluates_as_the_shared_one
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(own.eval(wo, wi)[k], shared.eval(wo, wi)[k], 1e-5f * shared.eval(wo, wi)[k] + 1e-7f);
     EXPECT_NEAR(own.pdf(wo, wi), shared.pdf(wo, wi), 1e-5f * shared.pdf(wo, wi));
   }
+}
+
+TEST(ClearcoatFrame, spectral_weights_tell_the_coats_mirror_from_the_bases) {
+  // A smooth coat on its own normal over a smooth metal under a thin film: two delta lobes in
+  // two directions. Per wavelength, the coat's weight is its grey c F_c over its probability;
+  // the base's is the film's, which varies with wavelength.
+  GltfLayers::Factors f = coat(1.0f, 0.0f);
+  f.iridescence = 1.0f;
+  f.iridescence_thickness = 350.0f;
+  f.iridescence_ior = 1.6f;
+  const Frame nc = coat_frame(20, 2.0f);
+  const GltfBSDF bsdf(kFrame, Rgb(0.9f, 0.6f, 0.3f), 1.0f, 0.0f, 1.5f, 0.0f, f, std::nullopt, nc);
+  const Vec3 wo = kFrame.to_world(spherical(0.7f, 0.3f));
+  const float lambda[4] = {420, 510, 590, 680};
+  int coat_samples = 0, base_samples = 0;
+  for (int k = 0; k < 100; ++k) {
+    const auto s = bsdf.sample(wo, (k + 0.5f) / 100, 0.5f, 0.5f);
+    ASSERT_TRUE(s && s->is_specular());
+    float out[4];
+    ASSERT_TRUE(bsdf.sample_weight_spectral(wo, *s, lambda, 4, out));
+    const Vec3 coat_mirror = normalize(nc.n * (2 * dot(wo, nc.n)) - wo);
+    if (max_abs_component(s->wi - coat_mirror) < 1e-5f) {
+      ++coat_samples;
+      for (float w : out) EXPECT_NEAR(w * s->pdf, coat_fresnel(dot(wo, nc.n)), 1e-5f);
+    } else {
+      ++base_samples;
+      const Vec3 base_mirror = normalize(kFrame.n * (2 * dot(wo, kFrame.n)) - wo);
+      EXPECT_LT(max_abs_component(s->wi - base_mirror), 1e-5f);
+      EXPECT_GT(std::fabs(out[0] - out[3]), 1e-3f) << "the film colours the base's mirror";
+    }
+  }
+  EXPECT_GT(coat_samples, 0);
+  EXPECT_GT(base_samples, 0);
 }
 
 }  // namespace
