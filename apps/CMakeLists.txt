@@ -1,10 +1,10 @@
 # The one place a render is assembled (backend, integrator, sample loop, metadata), shared by
-# every command, benchmark and test that renders.
-add_library(durer_assembly STATIC render_assembly.cpp scale_out.cpp)
+# every command, benchmark and test that renders; and `trace`'s ray tree as JSON.
+add_library(durer_assembly STATIC render_assembly.cpp ray_tree_json.cpp scale_out.cpp)
 target_link_libraries(durer_assembly PUBLIC durer_io durer_shading durer_renderer PRIVATE spdlog::spdlog fmt::fmt
   nlohmann_json::nlohmann_json)
 
-add_executable(durer durer.cpp batch.cpp diff_command.cpp merge_command.cpp progress_bar.cpp ray_tree_json.cpp
+add_executable(durer durer.cpp batch.cpp diff_command.cpp merge_command.cpp progress_bar.cpp
   validate_command.cpp)
 target_link_libraries(durer PRIVATE durer_assembly durer_io durer_shading durer_renderer CLI11::CLI11 nlohmann_json::nlohmann_json
   spdlog::spdlog fmt::fmt)

@@ -24,9 +24,26 @@ nlohmann::json node_fields(const RayTreeNode& node, const Scene& scene) {
     j["light"] = node.light;
     j["occluded"] = node.hit;
     j["light_contribution"] = vec(node.radiance);
+    if (node.mis_weight >= 0) j["mis_weight"] = node.mis_weight;
   } else {
     j["radiance"] = vec(node.radiance);
-    if (node.hit) {
+    // The path integrator's fields: how the ray was drawn, what it saw emitted, how it ended.
+    if (node.pdf >= 0) j["pdf"] = node.pdf;
+    if (node.lobe) j["lobe"] = node.lobe;
+    if (node.mis_weight >= 0) {
+      j["emission"] = vec(node.emission);
+      j["mis_weight"] = node.mis_weight;
+      j["light"] = node.light >= 0 ? nlohmann::json(node.light) : nlohmann::json(nullptr);
+    }
+    if (node.survival_probability >= 0) j["survival_probability"] = node.survival_probability;
+    if (node.terminated != PathEnd::None) j["terminated"] = path_end_name(node.terminated);
+    if (node.hit && node.hit_light) {
+      j["hit"] = {{"t", node.t},
+                  {"point", position(node.point, scene)},
+                  {"normal", vec(node.normal)},
+                  {"shape", "light"},
+                  {"light", node.light}};
+    } else if (node.hit) {
       const auto& kind = scene.geometry_table()[node.primitive.geometry].kind;
       j["hit"] = {{"t", node.t},
                   {"point", position(node.point, scene)},

@@ -55,9 +55,11 @@ class Integrator {
       out[i] = active[i] ? radiance_from_first_hit(camera_rays[i], found[i] ? &hits[i] : nullptr, contexts[i]) : Rgb(0.0f);
   }
   // radiance(), recording every ray the sample spawns into `tree` (its root the camera ray),
-  // for `durer trace`. The same random stream is drawn, so the value is radiance()'s.
-  virtual Rgb radiance_with_tree(const Ray& camera_ray, SampleContext& context, RayTreeNode& tree) const {
-    throw std::logic_error("this integrator does not record ray trees (durer trace follows --integrator whitted)");
+  // for `durer trace`. The same random stream is drawn, so the value is radiance()'s. Both of
+  // durer's integrators record; one that does not keeps this default, and `trace` fails with
+  // its one line.
+  virtual Rgb radiance_with_tree(const Ray&, SampleContext&, RayTreeNode&) const {
+    throw std::logic_error("durer trace: this integrator records no ray tree");
   }
 };
 

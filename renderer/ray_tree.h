@@ -23,6 +23,29 @@ inline const char* ray_kind_name(RayKind kind) {
   return "?";
 }
 
+// Why a path integrator's path ended at this ray (RayKind::Primary, Reflection or Refraction);
+// None for every other ray and for Whitted's trees, whose branches are not paths.
+enum class PathEnd {
+  None,
+  Escaped,   // it hit nothing: the environment or the background is all it sees
+  Light,     // it hit a quad, disk or sphere light, which is opaque and does not reflect
+  Absorbed,  // the BSDF sent no light on (no sample, a zero weight, or the wrong side)
+  MaxDepth,  // its hit was the last scattering event max_depth allows
+  Roulette,  // Russian roulette ended the path at its hit
+};
+
+inline const char* path_end_name(PathEnd end) {
+  switch (end) {
+    case PathEnd::None: return "none";
+    case PathEnd::Escaped: return "escaped";
+    case PathEnd::Light: return "light";
+    case PathEnd::Absorbed: return "absorbed";
+    case PathEnd::MaxDepth: return "max_depth";
+    case PathEnd::Roulette: return "roulette";
+  }
+  return "?";
+}
+
 struct RayTreeNode {
   RayKind kind = RayKind::Primary;
   Vec3 origin, direction;
@@ -33,8 +56,24 @@ struct RayTreeNode {
   Vec3 point, normal;
   PrimitiveRef primitive;
   uint32_t material = 0;
-  int light = -1;       // shadow rays: which light
+  int light = -1;       // shadow rays: which light; path rays: the light whose emission they saw
   Rgb radiance{0, 0, 0};  // what the ray returned (for shadow rays: the light it let through)
+
+  // Recorded by the path integrator only (negative or unset: not recorded).
+  bool hit_light = false;  // the hit (t, point, normal) is on light `light`'s own surface
+  // Path rays: the emitted radiance the ray picked up where it ended (an emitter, the
+  // environment or the background), already times `mis_weight`, the power-heuristic weight
+  // against light sampling. Shadow rays: the MIS weight of their light sample.
+  Rgb emission{0, 0, 0};
+  float mis_weight = -1.0f;
+  // Scattered rays: the pdf with which the BSDF drew the direction (per steradian; for a
+  // delta lobe the probability of choosing it) and the lobe drawn.
+  float pdf = -1.0f;
+  const char* lobe = nullptr;
+  PathEnd terminated = PathEnd::None;
+  // Russian roulette was played at this ray's hit: the probability the path went on (the next
+  // ray's weight is divided by it), or, where terminated is Roulette, had of going on.
+  float survival_probability = -1.0f;
   std::vector<std::unique_ptr<RayTreeNode>> children;
 
   RayTreeNode() = default;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <type_traits>
+#include <vector>
 
 #include "renderer/sampling.h"
 #include "shading/material_bsdf.h"
@@ -27,6 +29,26 @@ bool plane_hit(const Ray& ray, const Vec3& p0, const Vec3& n, float t_max, float
   if (!(std::fabs(denom) > 0)) return false;
   t = dot(p0 - ray.origin, n) / denom;
   return t > ray.t_min && t < t_max;
+}
+
+// The lobe a BSDF sample was drawn from, as the ray tree names it.
+const char* lobe_name(uint8_t lobe) {
+  const bool t = (lobe & kLobeTransmission) != 0;
+  if (lobe & kLobeSpecular) return t ? "specular transmission" : "specular reflection";
+  if (lobe & kLobeGlossy) return t ? "glossy transmission" : "glossy reflection";
+  if (lobe & kLobeDiffuse) return t ? "diffuse transmission" : "diffuse reflection";
+  return t ? "transmission" : "reflection";
+}
+
+// The radiance a ray of the path returned, per lane: what the path added to the pixel from
+// that ray on (total − before) over the throughput the ray had (`beta`). A lane the path
+// carries none of (beta 0) added nothing from there on.
+template <typename Spectrum>
+Spectrum returned_radiance(const Spectrum& total, const Spectrum& before, const Spectrum& beta) {
+  constexpr int kLanes = std::is_same_v<Spectrum, Rgb> ? 3 : kSpectrumLanes;
+  Spectrum out = total;
+  for (int i = 0; i < kLanes; ++i) out[i] = beta[i] != 0 ? (total[i] - before[i]) / beta[i] : 0.0f;
+  return out;
 }
 
 }  // namespace
@@ -113,19 +135,31 @@ bool BasicPathIntegrator<Lanes>::occluded(const Ray& ray, SampleContext& context
 template <typename Lanes>
 Rgb BasicPathIntegrator<Lanes>::radiance(const Ray& camera_ray, SampleContext& context) const {
   Lanes lanes = Lanes::for_sample(context);
-  return lanes.to_rgb(trace_path(camera_ray, nullptr, false, lanes, context));
+  return lanes.to_rgb(trace_path<false>(camera_ray, nullptr, false, lanes, context, nullptr));
+}
+
+template <typename Lanes>
+Rgb BasicPathIntegrator<Lanes>::radiance_with_tree(const Ray& camera_ray, SampleContext& context,
+                                                   RayTreeNode& tree) const {
+  Lanes lanes = Lanes::for_sample(context);
+  tree.kind = RayKind::Primary;
+  const Rgb value = lanes.to_rgb(trace_path<true>(camera_ray, nullptr, false, lanes, context, &tree));
+  tree.radiance = value;  // the value itself, not (total - 0) / 1 recomputed
+  return value;
 }
 
 template <typename Lanes>
 Rgb BasicPathIntegrator<Lanes>::radiance_from_first_hit(const Ray& camera_ray, const Hit* hit,
                                                        SampleContext& context) const {
   Lanes lanes = Lanes::for_sample(context);
-  return lanes.to_rgb(trace_path(camera_ray, hit, true, lanes, context));
+  return lanes.to_rgb(trace_path<false>(camera_ray, hit, true, lanes, context, nullptr));
 }
 
 template <typename Lanes>
+template <bool kRecord>
 auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* first_hit, bool first_known,
-                                            Lanes& lanes, SampleContext& context) const -> Spectrum {
+                                            Lanes& lanes, SampleContext& context, RayTreeNode* tree) const
+    -> Spectrum {
   Spectrum L = Lanes::uniform(0.0f), beta = Lanes::uniform(1.0f);
   Ray ray = camera_ray;
   MediumStack media;
@@ -137,6 +171,15 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
   // glass, which Russian roulette must not read as importance (pbrt-v4 §13.4.3's etaScale).
   float eta_scale = 1.0f;
   int holes = 0;
+  // The recorded path: each ray's node, with the throughput it carried and what the path had
+  // added before it, from which the radiance it returned follows once the path has ended.
+  // Every use is under `if constexpr (kRecord)`: the render's instance has none of it.
+  struct Recorded {
+    RayTreeNode* node;
+    Spectrum beta, before;
+  };
+  [[maybe_unused]] std::conditional_t<kRecord, std::vector<Recorded>, std::nullptr_t> chain{};
+  [[maybe_unused]] RayTreeNode* node = tree;
   for (int depth = 0;;) {
     Hit hit_storage;
     const Hit* hit = nullptr;
@@ -157,6 +200,18 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
         });
       }
     }
+    // The ray's weight includes the absorption along it, as Whitted's tree has it: it is the
+    // factor by which what the ray returns counts in the pixel.
+    if constexpr (kRecord) {
+      if (holes == 0) {
+        node->origin = ray.origin;
+        node->direction = ray.direction;
+        chain.push_back({node, beta, L});
+      } else {
+        chain.back().beta = beta;  // the segment beyond a hole is the same ray
+      }
+      node->weight = lanes.weight_to_rgb(beta);
+    }
     // A quad, disk or sphere light in front of the surface (or of nothing).
     LightHit light_hit;
     if (!shape_lights_.empty() && intersect_light_shapes(ray, hit ? hit->t : INFINITY, light_hit)) {
@@ -171,6 +226,18 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
           weight = power_heuristic(bsdf_pdf, light_pdf);
         }
         L += beta * lanes.illuminant(Le) * weight;
+        if constexpr (kRecord) {
+          node->emission = lanes.to_rgb(lanes.illuminant(Le) * weight);
+          node->mis_weight = weight;
+        }
+      }
+      if constexpr (kRecord) {
+        node->hit = node->hit_light = true;
+        node->t = light_hit.t;
+        node->point = light_hit.point;
+        node->normal = light_hit.normal;
+        node->light = light_hit.light;
+        node->terminated = PathEnd::Light;
       }
       break;  // lights are opaque and do not reflect
     }
@@ -186,10 +253,20 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
           if (depth > 0 && !specular_bounce)
             weight = power_heuristic(bsdf_pdf, light_choice_pdf(environment_) * env.pdf_escaped(w));
           L += beta * lanes.illuminant(Le) * weight;
+          if constexpr (kRecord) {
+            node->emission = lanes.to_rgb(lanes.illuminant(Le) * weight);
+            node->mis_weight = weight;
+            node->light = environment_;
+          }
         }
       } else if (scene_.background != Rgb(0.0f)) {
         L += beta * lanes.illuminant(scene_.background);
+        if constexpr (kRecord) {
+          node->emission = lanes.to_rgb(lanes.illuminant(scene_.background));
+          node->mis_weight = 1.0f;
+        }
       }
+      if constexpr (kRecord) node->terminated = PathEnd::Escaped;
       break;
     }
     const Material& stored = scene_.materials[hit->material];
@@ -199,6 +276,14 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
       continue;
     }
     holes = 0;
+    if constexpr (kRecord) {
+      node->hit = true;
+      node->t = hit->t;
+      node->point = hit->point;
+      node->normal = hit->shading_normal;
+      node->primitive = hit->primitive;
+      node->material = hit->material;
+    }
     std::optional<Material> scratch;
     const Material& m = material_at_hit(stored, *hit, scratch);
     const Vec3 wo = -normalize(ray.direction);
@@ -215,8 +300,16 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
         weight = power_heuristic(bsdf_pdf, light_pdf);
       }
       L += beta * lanes.illuminant(m.emission) * weight;
+      if constexpr (kRecord) {
+        node->emission = lanes.to_rgb(lanes.illuminant(m.emission) * weight);
+        node->mis_weight = weight;
+        node->light = light;
+      }
     }
-    if (depth >= options_.max_depth) break;
+    if (depth >= options_.max_depth) {
+      if constexpr (kRecord) node->terminated = PathEnd::MaxDepth;
+      break;
+    }
 
     // The media on the two sides of a dielectric: the one the ray is in and the one beyond
     // (air unless nested in other glass); a thin wall has the same on both sides.
@@ -256,11 +349,27 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
           const Ray shadow = std::isfinite(ls->distance) ? spawn_ray_to(*hit, ls->point, ray.time, options_.ray_offset)
                                                          : spawn_ray(*hit, ls->wi, ray.time, options_.ray_offset);
           ++context.counters.shadow;
-          if (!occluded(shadow, context)) {
+          const bool blocked = occluded(shadow, context);
+          [[maybe_unused]] RayTreeNode* shadow_node = nullptr;
+          if constexpr (kRecord) {
+            shadow_node = node->add_child(RayKind::Shadow);
+            shadow_node->origin = shadow.origin;
+            shadow_node->direction = shadow.direction;
+            shadow_node->hit = blocked;
+            shadow_node->light = chosen;
+            // beta here, not the ray's: a dispersive surface may just have changed it.
+            shadow_node->weight = lanes.weight_to_rgb(beta);
+          }
+          if (!blocked) {
             const float choice = light_choice_pdf(chosen);
             const float light_pdf = choice * ls->pdf;
             const float weight = light.is_delta() ? 1.0f : power_heuristic(light_pdf, bsdf.pdf(wo, ls->wi));
-            L += beta * lanes.bsdf_value(bsdf, wo, ls->wi, f) * lanes.illuminant(ls->L) * (weight / light_pdf);
+            const Spectrum fr = lanes.bsdf_value(bsdf, wo, ls->wi, f), Li = lanes.illuminant(ls->L);
+            L += beta * fr * Li * (weight / light_pdf);
+            if constexpr (kRecord) {
+              shadow_node->radiance = lanes.to_rgb(fr * Li * (weight / light_pdf));
+              shadow_node->mis_weight = weight;
+            }
           }
         }
       }
@@ -269,11 +378,17 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
     // The next direction, from the BSDF.
     const float uc = context.rng.next_float(), u1 = context.rng.next_float(), u2 = context.rng.next_float();
     const std::optional<BSDFSample> bs = bsdf.sample(wo, uc, u1, u2);
-    if (!bs || bs->weight == Rgb(0.0f)) break;
+    if (!bs || bs->weight == Rgb(0.0f)) {
+      if constexpr (kRecord) node->terminated = PathEnd::Absorbed;
+      break;
+    }
     const bool transmits = (bs->lobe & kLobeTransmission) != 0;
     // A reflected ray must leave on the viewer's side of the geometric surface and a
     // transmitted one on the other, or it would cross the surface the shading normal bent.
-    if (((dot(bs->wi, hit->geometric_normal) > 0) == front) == transmits) break;
+    if (((dot(bs->wi, hit->geometric_normal) > 0) == front) == transmits) {
+      if constexpr (kRecord) node->terminated = PathEnd::Absorbed;
+      break;
+    }
     beta = beta * lanes.bsdf_weight(bsdf, wo, *bs);
     specular_bounce = bs->is_specular();
     bsdf_pdf = bs->pdf;
@@ -288,13 +403,28 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
     // Russian roulette (pbrt-v4 §13.4.3): past rr_depth, a path continues with probability
     // its throughput (at least 5%), and is divided by it, so the estimate stays unbiased.
     const float importance = Lanes::max_value(beta) * eta_scale;
-    if (!(importance > 0) || !std::isfinite(importance)) break;
+    if (!(importance > 0) || !std::isfinite(importance)) {
+      if constexpr (kRecord) node->terminated = PathEnd::Absorbed;
+      break;
+    }
     if (depth > options_.rr_depth) {
       const float q = std::max(0.05f, 1.0f - importance);
-      if (context.rng.next_float() < q) break;
+      if constexpr (kRecord) node->survival_probability = 1.0f - q;
+      if (context.rng.next_float() < q) {
+        if constexpr (kRecord) node->terminated = PathEnd::Roulette;
+        break;
+      }
       beta = beta / (1.0f - q);
     }
+    // The scattered ray, on the side of the surface it was sampled on.
+    if constexpr (kRecord) {
+      node = node->add_child(transmits ? RayKind::Refraction : RayKind::Reflection);
+      node->pdf = bs->pdf;
+      node->lobe = lobe_name(bs->lobe);
+    }
   }
+  if constexpr (kRecord)
+    for (const Recorded& r : chain) r.node->radiance = lanes.to_rgb(returned_radiance(L, r.before, r.beta));
   return L;
 }
 

@@ -23,6 +23,7 @@
 #include "renderer/integrator.h"
 #include "renderer/intersector.h"
 #include "renderer/ray_offset.h"
+#include "renderer/ray_tree.h"
 #include "renderer/render_settings.h"
 #include "renderer/scene.h"
 #include "shading/lights.h"
@@ -49,6 +50,10 @@ class BasicPathIntegrator final : public Integrator {
   BasicPathIntegrator(const Scene& scene, const Intersector& intersector, const PathOptions& options);
   Rgb radiance(const Ray& camera_ray, SampleContext& context) const override;
   Rgb radiance_from_first_hit(const Ray& camera_ray, const Hit* hit, SampleContext& context) const override;
+  // radiance(), recording the path into `tree`: the camera ray, then the chain of scattered
+  // rays, each vertex's next-event shadow ray as a child, and why the path ended. The same
+  // random numbers are drawn, so the value is radiance()'s.
+  Rgb radiance_with_tree(const Ray& camera_ray, SampleContext& context, RayTreeNode& tree) const override;
 
   // Where a ray meets a quad, disk or sphere light before t_max (ray parameter), if it does.
   struct LightHit {
@@ -59,8 +64,11 @@ class BasicPathIntegrator final : public Integrator {
   bool intersect_light_shapes(const Ray& ray, float t_max, LightHit& found) const;
 
  private:
+  // kRecord: the path is written into `tree` as it is traced; the render's instance, without
+  // it, compiles the recording away, so radiance() pays nothing for `durer trace`.
+  template <bool kRecord>
   Spectrum trace_path(const Ray& camera_ray, const Hit* first_hit, bool first_known, Lanes& lanes,
-                      SampleContext& context) const;
+                      SampleContext& context, RayTreeNode* tree) const;
   // Whether the segment of a shadow ray is blocked (surfaces with holes let it through).
   bool occluded(const Ray& shadow, SampleContext& context) const;
   // The probability of choosing light `i` for next-event estimation.

@@ -55,6 +55,30 @@ TEST_F(DeepRecursion, trace_at_the_depth_limit_prints_the_whole_path) {
   EXPECT_LT(r.output.size(), size_t(2000) * kMaxRecursionDepth);
 }
 
+// The path tracer at the depth limit: a mirror of Ks = 1 keeps the path's throughput at 1, so
+// Russian roulette (survival 0.95 per bounce past the fifth) ends it long before the limit,
+// and the printed path says so.
+TEST_F(DeepRecursion, path_trace_at_the_depth_limit_prints_the_path_roulette_ended) {
+  const auto r = testing::run_durer_stdout("trace " + quoted(dir_ / "mirror_ball.json") + " --pixel 2 2" + deepest_ +
+                                           " --integrator path");
+  ASSERT_EQ(r.exit_code, 0);
+  const json out = json::parse(r.output);
+  const int secondary = out.at("rays").at("secondary").get<int>();
+  EXPECT_GT(secondary, 5);
+  EXPECT_LT(secondary, kMaxRecursionDepth);
+  const json* ray = &out.at("tree");
+  int depth = 0;
+  while (ray->contains("children")) {
+    ray = &ray->at("children").back();
+    ASSERT_EQ(ray->at("type"), "reflection");
+    ASSERT_EQ(ray->at("lobe"), "specular reflection");
+    ++depth;
+  }
+  EXPECT_EQ(depth, secondary);
+  EXPECT_EQ(ray->at("terminated"), "roulette");
+  EXPECT_FLOAT_EQ(ray->at("survival_probability").get<float>(), 0.95f);
+}
+
 TEST_F(DeepRecursion, a_depth_beyond_the_limit_is_refused_and_the_batch_goes_on) {
   std::ofstream(dir_ / "jobs.json") << json{
       {"jobs",

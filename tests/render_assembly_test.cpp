@@ -8,6 +8,7 @@
 #include <fstream>
 #include <set>
 #include <string>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -211,6 +212,51 @@ TEST_F(RenderAssembly, trace_prints_the_ray_tree_of_a_dispersive_scene_and_match
   EXPECT_FLOAT_EQ(pixel.at(0, 0).x, radiance[0].get<float>());
   EXPECT_FLOAT_EQ(pixel.at(0, 0).y, radiance[1].get<float>());
   EXPECT_FLOAT_EQ(pixel.at(0, 0).z, radiance[2].get<float>());
+}
+
+// `durer trace --integrator path` records the path the render traces: on the Cornell box
+// with its glass sphere, in RGB and at sampled wavelengths, the tree's radiance is the pixel
+// of a one-sample render, and the path is a chain of scattered rays that ends with a reason.
+TEST_F(RenderAssembly, path_trace_of_the_cornell_box_matches_its_one_sample_render) {
+  const fs::path box = kScenes / "cornell_area.json";
+  int bounced = 0;
+  for (const std::string spectral : {"off", "on"}) {
+    const std::string options =
+        " --integrator path --pixel-sampling uniform --width 32 --height 32 --spp 1 --spectral " + spectral;
+    // The back wall, the glass sphere, the floor's shadow.
+    for (const auto& [x, y] : {std::pair{16, 6}, std::pair{21, 22}, std::pair{9, 27}}) {
+      const std::string at = std::to_string(x) + " " + std::to_string(y);
+      const auto traced = testing::run_durer_stdout("trace " + quoted(box) + " --pixel " + at + options);
+      ASSERT_EQ(traced.exit_code, 0) << traced.output;
+      const json out = json::parse(traced.output);
+      const auto rendered = run_durer("render " + quoted(box) + options + " --crop " + std::to_string(x) + "," +
+                                      std::to_string(y) + ",1,1 -o " + quoted(path("pixel.exr")));
+      ASSERT_EQ(rendered.exit_code, 0) << rendered.output;
+      const Film pixel = read_film(path("pixel.exr").string());
+      const json& radiance = out.at("radiance");
+      EXPECT_FLOAT_EQ(pixel.at(0, 0).x, radiance[0].get<float>()) << at << " spectral " << spectral;
+      EXPECT_FLOAT_EQ(pixel.at(0, 0).y, radiance[1].get<float>()) << at << " spectral " << spectral;
+      EXPECT_FLOAT_EQ(pixel.at(0, 0).z, radiance[2].get<float>()) << at << " spectral " << spectral;
+      EXPECT_EQ(out.at("tree").at("radiance"), radiance);
+      // Down the chain of scattered rays to the one that ended the path.
+      const json* ray = &out.at("tree");
+      int depth = 0;
+      for (;;) {
+        const json* next = nullptr;
+        if (ray->contains("children"))
+          for (const json& c : ray->at("children"))
+            if (c.at("type") != "shadow") next = &c;
+        if (!next) break;
+        ray = next;
+        EXPECT_EQ(ray->at("depth"), ++depth);
+      }
+      EXPECT_LE(depth, 8);  // the scene's max_depth
+      EXPECT_EQ(out.at("rays").at("secondary"), depth);
+      EXPECT_TRUE(ray->contains("terminated")) << ray->dump();
+      bounced += depth > 0;
+    }
+  }
+  EXPECT_GT(bounced, 2);
 }
 
 }  // namespace

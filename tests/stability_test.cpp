@@ -4,7 +4,11 @@
 #include <pthread.h>
 
 #include <cmath>
+#include <functional>
+#include <sstream>
+#include <string>
 
+#include "apps/ray_tree_json.h"
 #include "apps/stability_degenerate.h"
 #include "apps/stability_optics.h"
 #include "apps/stability_placement.h"
@@ -16,6 +20,7 @@
 #include "renderer/embree/embree_intersector.h"
 #include "renderer/naive/naive_intersector.h"
 #include "renderer/threading.h"
+#include "shading/path_integrator.h"
 
 namespace durer::stability {
 namespace {
@@ -346,40 +351,12 @@ TEST(DeepRecursion, parallel_mirrors_of_ks_1_reach_depth_10000_without_overflowi
   EXPECT_EQ(run.nonfinite, 0u);
 }
 
-// The depth limit on a thread with 64 KB of stack, a tenth of what one bounce per frame pair
-// of a recursive tracer takes at this depth: the integrator's walk and the ray tree (built,
-// then freed) take no C++ stack in proportion to the depth.
-TEST(DeepRecursion, a_path_at_the_depth_limit_needs_no_stack_in_proportion_to_its_depth) {
-  constexpr int kDepth = 10000;
-  const Scene scene = parallel_mirrors_scene(1.0f, kDepth, 1);
-  const auto intersector = make_embree_intersector(scene);
-  WhittedOptions options;
-  options.max_depth = kDepth;
-  options.min_contribution = 0;
-  const WhittedIntegrator integrator(scene, *intersector, options);
-  struct Outcome {
-    uint64_t secondary = 0, secondary_in_tree = 0;
-    int tree_height = 0;
-    bool finite = false;
-  } outcome;
-  auto run = [&] {
-    Ray ray;
-    ray.origin = {0, 0, 0};
-    ray.direction = {1, 1e-4f, 1e-4f};
-    SampleContext context;
-    const Rgb value = integrator.radiance(ray, context);
-    outcome.secondary = context.counters.secondary;
-    outcome.finite = std::isfinite(value.x) && std::isfinite(value.y) && std::isfinite(value.z);
-    SampleContext traced;
-    RayTreeNode tree;
-    integrator.radiance_with_tree(ray, traced, tree);
-    outcome.secondary_in_tree = traced.counters.secondary;
-    outcome.tree_height = tree.height();
-  };
-  // 64 KB of stack for the tracing itself. glibc carves the static TLS of every loaded
-  // library out of a thread's stack and refuses (EINVAL) a stack smaller than it; that TLS
-  // depends on the machine (OpenBLAS, which libgdal can bring in through OpenImageIO, takes
-  // 60 KB), so the smallest stack this process accepts is found first and 64 KB added to it.
+// Runs `work` on a thread with 64 KB of stack for the work itself. glibc carves the static TLS
+// of every loaded library out of a thread's stack and refuses (EINVAL) a stack smaller than
+// it; that TLS depends on the machine (OpenBLAS, which libgdal can bring in through
+// OpenImageIO, takes 60 KB), so the smallest stack this process accepts is found first and
+// 64 KB added to it.
+void run_on_a_64_kb_stack(const std::function<void()>& work) {
   const auto starts_with = [](size_t bytes) {
     pthread_attr_t probe;
     pthread_attr_init(&probe);
@@ -400,18 +377,96 @@ TEST(DeepRecursion, a_path_at_the_depth_limit_needs_no_stack_in_proportion_to_it
   ASSERT_EQ(pthread_create(
                 &thread, &attr,
                 [](void* f) -> void* {
-                  (*static_cast<decltype(run)*>(f))();
+                  (*static_cast<const std::function<void()>*>(f))();
                   return nullptr;
                 },
-                &run),
+                const_cast<std::function<void()>*>(&work)),
             0);
   pthread_join(thread, nullptr);
   pthread_attr_destroy(&attr);
+}
+
+// The depth limit on a thread with 64 KB of stack, a tenth of what one bounce per frame pair
+// of a recursive tracer takes at this depth: the integrator's walk and the ray tree (built,
+// then freed) take no C++ stack in proportion to the depth.
+TEST(DeepRecursion, a_path_at_the_depth_limit_needs_no_stack_in_proportion_to_its_depth) {
+  constexpr int kDepth = 10000;
+  const Scene scene = parallel_mirrors_scene(1.0f, kDepth, 1);
+  const auto intersector = make_embree_intersector(scene);
+  WhittedOptions options;
+  options.max_depth = kDepth;
+  options.min_contribution = 0;
+  const WhittedIntegrator integrator(scene, *intersector, options);
+  struct Outcome {
+    uint64_t secondary = 0, secondary_in_tree = 0;
+    int tree_height = 0;
+    bool finite = false;
+  } outcome;
+  run_on_a_64_kb_stack([&] {
+    Ray ray;
+    ray.origin = {0, 0, 0};
+    ray.direction = {1, 1e-4f, 1e-4f};
+    SampleContext context;
+    const Rgb value = integrator.radiance(ray, context);
+    outcome.secondary = context.counters.secondary;
+    outcome.finite = std::isfinite(value.x) && std::isfinite(value.y) && std::isfinite(value.z);
+    SampleContext traced;
+    RayTreeNode tree;
+    integrator.radiance_with_tree(ray, traced, tree);
+    outcome.secondary_in_tree = traced.counters.secondary;
+    outcome.tree_height = tree.height();
+  });
   EXPECT_EQ(outcome.secondary, uint64_t(kDepth));
   EXPECT_EQ(outcome.secondary_in_tree, uint64_t(kDepth));
   // The camera ray, 10,000 reflections, and the last hit's shadow ray.
   EXPECT_EQ(outcome.tree_height, kDepth + 2);
   EXPECT_TRUE(outcome.finite);
+}
+
+// The path integrator's path between two ideal mirrors (Ks = 1 and no highlight: a delta
+// lobe, throughput 1 at every bounce), with Russian roulette put off past the depth limit, on
+// the same 64 KB of stack: 10,000 reflections traced, recorded, written as JSON by
+// write_ray_tree_json (the form `durer trace` prints a deep tree in) and freed.
+TEST(DeepRecursion, a_recorded_path_tracer_path_at_the_depth_limit_needs_no_stack_in_proportion_to_its_depth) {
+  constexpr int kDepth = 10000;
+  Scene scene = parallel_mirrors_scene(1.0f, kDepth, 1);
+  scene.materials[0].kd = 0;
+  scene.materials[0].shininess = 0;
+  scene.materials[0].specular_color = Rgb(1.0f);
+  const auto intersector = make_embree_intersector(scene);
+  PathOptions options = PathOptions::from(scene.settings);
+  options.rr_depth = kDepth;
+  const PathIntegrator integrator(scene, *intersector, options);
+  struct Outcome {
+    uint64_t secondary = 0;
+    int tree_height = 0, reflections = 0;
+    std::string end;
+    size_t json_size = 0;
+  } outcome;
+  run_on_a_64_kb_stack([&] {
+    Ray ray;
+    ray.origin = {0, 0, 0};
+    ray.direction = {1, 1e-4f, 1e-4f};
+    SampleContext traced;
+    RayTreeNode tree;
+    integrator.radiance_with_tree(ray, traced, tree);
+    outcome.secondary = traced.counters.secondary;
+    outcome.tree_height = tree.height();
+    std::ostringstream json;
+    write_ray_tree_json(json, tree, scene);
+    const std::string text = json.str();
+    outcome.json_size = text.size();
+    for (size_t at = text.find("\"reflection\""); at != std::string::npos; at = text.find("\"reflection\"", at + 1))
+      ++outcome.reflections;
+    const size_t end = text.rfind("\"terminated\":\"");
+    if (end != std::string::npos) outcome.end = text.substr(end + 14, text.find('"', end + 14) - end - 14);
+  });
+  EXPECT_EQ(outcome.secondary, uint64_t(kDepth));
+  // The camera ray and 10,000 reflections: a delta lobe takes no shadow rays.
+  EXPECT_EQ(outcome.tree_height, kDepth + 1);
+  EXPECT_EQ(outcome.reflections, kDepth);
+  EXPECT_EQ(outcome.end, "max_depth");
+  EXPECT_LT(outcome.json_size, size_t(2000) * kDepth);
 }
 
 // ---------------------------------------------------------------- placement
