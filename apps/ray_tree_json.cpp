@@ -24,7 +24,10 @@ nlohmann::json node_fields(const RayTreeNode& node, const Scene& scene) {
     j["light"] = node.light;
     j["occluded"] = node.hit;
     j["light_contribution"] = vec(node.radiance);
-    if (node.mis_weight >= 0) j["mis_weight"] = node.mis_weight;
+    if (node.mis_weight >= 0) {
+      j["mis_weight"] = node.mis_weight;
+      j["contribution"] = vec(node.contribution);
+    }
   } else {
     j["radiance"] = vec(node.radiance);
     // The path integrator's fields: how the ray was drawn, what it saw emitted, how it ended.
@@ -33,6 +36,7 @@ nlohmann::json node_fields(const RayTreeNode& node, const Scene& scene) {
     if (node.mis_weight >= 0) {
       j["emission"] = vec(node.emission);
       j["mis_weight"] = node.mis_weight;
+      j["contribution"] = vec(node.contribution);
       j["light"] = node.light >= 0 ? nlohmann::json(node.light) : nlohmann::json(nullptr);
     }
     if (node.survival_probability >= 0) j["survival_probability"] = node.survival_probability;

@@ -66,6 +66,11 @@ struct RayTreeNode {
   // against light sampling. Shadow rays: the MIS weight of their light sample.
   Rgb emission{0, 0, 0};
   float mis_weight = -1.0f;
+  // What that emission (path rays) or the light let through (shadow rays) added to the pixel:
+  // weight × emission or weight × radiance, taken per wavelength before the conversion to RGB,
+  // so that the contributions of a tree add up to its root's radiance at sampled wavelengths
+  // too (a product of two RGB estimates of four lanes is not the RGB of their product).
+  Rgb contribution{0, 0, 0};
   // Scattered rays: the pdf with which the BSDF drew the direction (per steradian; for a
   // delta lobe the probability of choosing it) and the lobe drawn.
   float pdf = -1.0f;

@@ -228,6 +228,7 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
         L += beta * lanes.illuminant(Le) * weight;
         if constexpr (kRecord) {
           node->emission = lanes.to_rgb(lanes.illuminant(Le) * weight);
+          node->contribution = lanes.to_rgb(beta * lanes.illuminant(Le) * weight);
           node->mis_weight = weight;
         }
       }
@@ -255,6 +256,7 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
           L += beta * lanes.illuminant(Le) * weight;
           if constexpr (kRecord) {
             node->emission = lanes.to_rgb(lanes.illuminant(Le) * weight);
+            node->contribution = lanes.to_rgb(beta * lanes.illuminant(Le) * weight);
             node->mis_weight = weight;
             node->light = environment_;
           }
@@ -263,6 +265,7 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
         L += beta * lanes.illuminant(scene_.background);
         if constexpr (kRecord) {
           node->emission = lanes.to_rgb(lanes.illuminant(scene_.background));
+          node->contribution = lanes.to_rgb(beta * lanes.illuminant(scene_.background));
           node->mis_weight = 1.0f;
         }
       }
@@ -302,6 +305,7 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
       L += beta * lanes.illuminant(m.emission) * weight;
       if constexpr (kRecord) {
         node->emission = lanes.to_rgb(lanes.illuminant(m.emission) * weight);
+        node->contribution = lanes.to_rgb(beta * lanes.illuminant(m.emission) * weight);
         node->mis_weight = weight;
         node->light = light;
       }
@@ -368,6 +372,7 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
             L += beta * fr * Li * (weight / light_pdf);
             if constexpr (kRecord) {
               shadow_node->radiance = lanes.to_rgb(fr * Li * (weight / light_pdf));
+              shadow_node->contribution = lanes.to_rgb(beta * fr * Li * (weight / light_pdf));
               shadow_node->mis_weight = weight;
             }
           }

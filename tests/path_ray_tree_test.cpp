@@ -40,14 +40,15 @@ std::vector<const RayTreeNode*> path_of(const RayTreeNode& tree) {
 }
 
 // What the tree says each of its rays added to the pixel: a path ray its weight times the
-// emission it saw, a shadow ray its weight times the light it let through.
-Rgb sum_of_contributions(const RayTreeNode& tree) {
+// emission it saw, a shadow ray its weight times the light it let through (RGB); or the
+// `contribution` each records, taken per wavelength (RGB and spectral).
+Rgb sum_of_contributions(const RayTreeNode& tree, bool recorded) {
   Rgb sum(0.0f);
   std::vector<const RayTreeNode*> pending{&tree};
   while (!pending.empty()) {
     const RayTreeNode* n = pending.back();
     pending.pop_back();
-    sum += n->weight * (n->kind == RayKind::Shadow ? n->radiance : n->emission);
+    sum += recorded ? n->contribution : n->weight * (n->kind == RayKind::Shadow ? n->radiance : n->emission);
     for (const auto& c : n->children) pending.push_back(c.get());
   }
   return sum;
@@ -119,40 +120,52 @@ TEST_F(PathRayTree, the_recorded_path_is_the_one_radiance_traces) {
 
 // The pixel's value is the sum of what the tree records: emission seen by path rays (MIS
 // weighted) and light let through by shadow rays, each times its ray's weight. And each path
-// ray's radiance, times its weight, is what the path added from that ray on.
+// ray's radiance, times its weight, is what the path added from that ray on. At sampled
+// wavelengths the recorded contributions add up (the RGB products do not: each factor is
+// the RGB estimate of four lanes).
 TEST_F(PathRayTree, the_recorded_contributions_add_up_to_the_radiance) {
   load("cornell_area.json");
   PathOptions options = PathOptions::from(scene_.settings);
   options.max_depth = 12;
-  const PathIntegrator integrator(scene_, *backend_, options);
-  int weighed = 0, bsdf_hits = 0;
-  for (int i = 0; i < 400; ++i) {
-    SampleContext context = context_for(i);
-    RayTreeNode tree;
-    const Rgb L = integrator.radiance_with_tree(camera_ray(i), context, tree);
-    const Rgb sum = sum_of_contributions(tree);
-    for (int c = 0; c < 3; ++c) ASSERT_NEAR(sum[c], L[c], 1e-5f * L[c] + 1e-7f) << "sample " << i << " channel " << c;
-    const std::vector<const RayTreeNode*> chain = path_of(tree);
-    for (size_t k = 0; k < chain.size(); ++k) {
-      // From this ray on: the emission each ray saw and the light its shadow rays let through.
-      Rgb from_here(0.0f);
-      for (size_t j = k; j < chain.size(); ++j) {
-        from_here += chain[j]->weight * chain[j]->emission;
-        for (const auto& c : chain[j]->children)
-          if (c->kind == RayKind::Shadow) from_here += c->weight * c->radiance;
+  const PathIntegrator rgb(scene_, *backend_, options);
+  const SpectralPathIntegrator spectral(scene_, *backend_, options);
+  for (const Integrator* integrator : {static_cast<const Integrator*>(&rgb), static_cast<const Integrator*>(&spectral)}) {
+    const bool is_rgb = integrator == &rgb;
+    int weighed = 0, bsdf_hits = 0;
+    for (int i = 0; i < 400; ++i) {
+      SampleContext context = context_for(i);
+      RayTreeNode tree;
+      const Rgb L = integrator->radiance_with_tree(camera_ray(i), context, tree);
+      const float tolerance = 1e-5f * max_component(L) + 1e-7f;
+      const Rgb recorded = sum_of_contributions(tree, true);
+      for (int c = 0; c < 3; ++c) ASSERT_NEAR(recorded[c], L[c], tolerance) << "sample " << i << " channel " << c;
+      const std::vector<const RayTreeNode*> chain = path_of(tree);
+      for (size_t k = 0; k < chain.size(); ++k) {
+        const RayTreeNode& n = *chain[k];
+        for (const auto& c : n.children)
+          if (c->kind == RayKind::Shadow && !c->hit) weighed += c->mis_weight > 0 && c->mis_weight < 1;
+        bsdf_hits += n.depth > 0 && n.mis_weight > 0 && n.mis_weight < 1;
       }
-      const RayTreeNode& n = *chain[k];
-      const Rgb returned = n.weight * n.radiance;
-      for (int c = 0; c < 3; ++c)
-        ASSERT_NEAR(returned[c], from_here[c], 1e-5f * L[c] + 1e-7f) << "sample " << i << " ray " << k;
-      for (const auto& c : n.children)
-        if (c->kind == RayKind::Shadow && !c->hit) weighed += c->mis_weight > 0 && c->mis_weight < 1;
-      bsdf_hits += n.depth > 0 && n.mis_weight > 0 && n.mis_weight < 1;
+      if (!is_rgb) continue;
+      const Rgb sum = sum_of_contributions(tree, false);
+      for (int c = 0; c < 3; ++c) ASSERT_NEAR(sum[c], L[c], tolerance) << "sample " << i << " channel " << c;
+      for (size_t k = 0; k < chain.size(); ++k) {
+        // From this ray on: the emission each ray saw and the light its shadow rays let through.
+        Rgb from_here(0.0f);
+        for (size_t j = k; j < chain.size(); ++j) {
+          from_here += chain[j]->weight * chain[j]->emission;
+          for (const auto& c : chain[j]->children)
+            if (c->kind == RayKind::Shadow) from_here += c->weight * c->radiance;
+        }
+        const Rgb returned = chain[k]->weight * chain[k]->radiance;
+        for (int c = 0; c < 3; ++c)
+          ASSERT_NEAR(returned[c], from_here[c], tolerance) << "sample " << i << " ray " << k;
+      }
     }
+    // Both sampling techniques reach the quad light and are weighed against each other.
+    EXPECT_GT(weighed, 100);
+    EXPECT_GT(bsdf_hits, 0);
   }
-  // Both sampling techniques reach the quad light and are weighed against each other.
-  EXPECT_GT(weighed, 100);
-  EXPECT_GT(bsdf_hits, 0);
 }
 
 // A path scatters at most max_depth times; where it stops there, the tree says so.
@@ -304,6 +317,7 @@ TEST_F(PathRayTree, the_json_tree_names_lobes_pdfs_emission_and_the_end_of_the_p
     EXPECT_EQ(ray->at("light"), 0);
     EXPECT_TRUE(ray->contains("emission"));
     EXPECT_TRUE(ray->contains("mis_weight"));
+    EXPECT_TRUE(ray->contains("contribution"));
   }
   EXPECT_TRUE(found) << "no path of two bounces or more reached the light";
 }
