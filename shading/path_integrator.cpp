@@ -283,7 +283,8 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
       node->hit = true;
       node->t = hit->t;
       node->point = hit->point;
-      node->normal = hit->shading_normal;
+      // On the side the ray arrives from, as Whitted's tree has it.
+      node->normal = dot(ray.direction, hit->geometric_normal) < 0 ? hit->shading_normal : -hit->shading_normal;
       node->primitive = hit->primitive;
       node->material = hit->material;
     }
