@@ -64,12 +64,41 @@ const BSDF& make_bsdf(const Material& m, const Hit& hit, const Vec3& wo, float e
 // geometric normal stands in where the interpolated one faces away, near silhouettes).
 Vec3 viewer_side_normal(const Hit& hit, const Vec3& wo);
 
+// Room for the material a textured hit evaluates. Not a std::optional<Material>: GCC 12
+// zero-fills an optional's whole storage when it is constructed (Material is about 600 bytes),
+// and the path integrator makes one per bounce, textured or not: 18% of its own time on
+// rough_materials.json went into that memset.
+class MaterialScratch {
+ public:
+  MaterialScratch() {}
+  ~MaterialScratch() { reset(); }
+  MaterialScratch(const MaterialScratch&) = delete;
+  MaterialScratch& operator=(const MaterialScratch&) = delete;
+  const Material& emplace(Material&& m) {
+    reset();
+    new (&slot_.value) Material(std::move(m));
+    engaged_ = true;
+    return slot_.value;
+  }
+
+ private:
+  void reset() {
+    if (engaged_) slot_.value.~Material();
+    engaged_ = false;
+  }
+  union Slot {
+    Slot() {}
+    ~Slot() {}
+    Material value;
+  } slot_;
+  bool engaged_ = false;
+};
+
 // The material at a hit with its textures applied: `stored` itself when it has none, else
 // evaluated into `scratch`.
-inline const Material& material_at_hit(const Material& stored, const Hit& hit, std::optional<Material>& scratch) {
+inline const Material& material_at_hit(const Material& stored, const Hit& hit, MaterialScratch& scratch) {
   if (!stored.textured()) return stored;
-  scratch.emplace(stored.at(hit.attributes));
-  return *scratch;
+  return scratch.emplace(stored.at(hit.attributes));
 }
 
 // A ray passes at most this many open surfaces (alpha-masked leaves, say); beyond, the next

@@ -288,7 +288,7 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
       node->primitive = hit->primitive;
       node->material = hit->material;
     }
-    std::optional<Material> scratch;
+    MaterialScratch scratch;
     const Material& m = material_at_hit(stored, *hit, scratch);
     const Vec3 wo = -normalize(ray.direction);
     const bool front = dot(wo, hit->geometric_normal) > 0;

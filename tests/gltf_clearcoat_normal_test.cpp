@@ -162,7 +162,7 @@ TEST(ClearcoatNormal, a_coat_map_reflects_as_the_plane_tilted_to_its_normal_and_
     ASSERT_FALSE(black.scene.meshes.at(0).tangents.empty()) << "the coat's map alone asks for tangents";
     expect_near(black.hit.shading_normal, Vec3(0, 0, 1), 1e-6f, "the base's normal stays the plane's");
     expect_near(black.hit.coat_normal, nc, 1e-5f, "the coat's normal is its map's");
-    std::optional<Material> scratch;
+    MaterialScratch scratch;
     BSDFStorage storage;
     const Material& m = material_at_hit(black.scene.materials[0], black.hit, scratch);
     const std::optional<Delta> d = coat_delta(make_bsdf(m, black.hit, kWo, 1.0f, storage), kWo);
@@ -180,7 +180,7 @@ TEST(ClearcoatNormal, a_coat_map_reflects_as_the_plane_tilted_to_its_normal_and_
       ray.direction = -kWo;
       ASSERT_TRUE(intersector->intersect(ray, tilted.hit));
     }
-    std::optional<Material> scratch2;
+    MaterialScratch scratch2;
     BSDFStorage storage2;
     const Material& m2 = material_at_hit(tilted.scene.materials[0], tilted.hit, scratch2);
     const std::optional<Delta> t = coat_delta(make_bsdf(m2, tilted.hit, kWo, 1.0f, storage2), kWo);
@@ -191,7 +191,7 @@ TEST(ClearcoatNormal, a_coat_map_reflects_as_the_plane_tilted_to_its_normal_and_
     // A grey diffuse base under it: Lambert's on the flat plane, under what the coat leaves,
     // 1 − F_c(wo·nc) (not the plane's 1 − F_c(wo·z)).
     Shaded grey = shade(quad_file(dir, coated_material(0.5f, true, false, scale), {"coat.ppm"}));
-    std::optional<Material> scratch3;
+    MaterialScratch scratch3;
     BSDFStorage storage3;
     const Material& m3 = material_at_hit(grey.scene.materials[0], grey.hit, scratch3);
     const BSDF& bsdf = make_bsdf(m3, grey.hit, kWo, 1.0f, storage3);
@@ -210,7 +210,7 @@ TEST(ClearcoatNormal, a_base_map_without_a_coat_map_leaves_the_coat_on_the_unmap
   Shaded s = shade(quad_file(dir, coated_material(0.5f, false, true), {"coat.ppm", "base.ppm"}));
   expect_near(s.hit.shading_normal, nb, 1e-5f, "the base's normal is its map's");
   expect_near(s.hit.coat_normal, Vec3(0, 0, 1), 1e-6f, "the coat keeps the interpolated normal");
-  std::optional<Material> scratch;
+  MaterialScratch scratch;
   BSDFStorage storage;
   const Material& m = material_at_hit(s.scene.materials[0], s.hit, scratch);
   const BSDF& bsdf = make_bsdf(m, s.hit, kWo, 1.0f, storage);
@@ -235,7 +235,7 @@ TEST(ClearcoatNormal, both_maps_each_tilt_their_own_layer) {
   Shaded s = shade(quad_file(dir, coated_material(0.0f, true, true), {"coat.ppm", "base.ppm"}));
   expect_near(s.hit.shading_normal, nb, 1e-5f, "base");
   expect_near(s.hit.coat_normal, nc, 1e-5f, "coat");
-  std::optional<Material> scratch;
+  MaterialScratch scratch;
   BSDFStorage storage;
   const Material& m = material_at_hit(s.scene.materials[0], s.hit, scratch);
   const std::optional<Delta> d = coat_delta(make_bsdf(m, s.hit, kWo, 1.0f, storage), kWo);

@@ -466,7 +466,11 @@ TEST(GltfCulling, ASingleSidedOpaqueMaterialHasNoHolesAndShadowRaysAskForAnyHit)
   const auto embree = durer::make_embree_intersector(scene);
   {
     CountingIntersector counting(*embree);
-    durer::WhittedIntegrator whitted(scene, counting, durer::WhittedOptions::from(scene.settings));
+    // The emissive quads are area lights too, whose shadow rays would also go as packets:
+    // one by one here, so that the packets counted are the point light's.
+    durer::WhittedOptions options = durer::WhittedOptions::from(scene.settings);
+    options.packet_shadow_rays = false;
+    durer::WhittedIntegrator whitted(scene, counting, options);
     durer::RenderStats stats;
     durer::render_image(scene, counting, whitted, scene.settings, stats);
     EXPECT_GT(counting.packet_rays, 0);
