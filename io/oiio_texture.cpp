@@ -234,6 +234,45 @@ OIIO::TextureOpt::Wrap oiio_wrap(TextureSampling::Wrap w) {
   return OIIO::TextureOpt::WrapPeriodic;
 }
 
+// OIIO's per-thread record keeps the tile its last lookup read (its "microcache"). One record
+// per thread, as get_perthread_info() gives it, is shared by all of a thread's textures, so a
+// hit that reads four or five textures (glTF's base colour, normal, metal-roughness and
+// emissive maps) misses it on nearly every lookup and goes to the main cache, a hash lookup
+// with a clock read. Each thread here keeps a record per texture for the last few textures it
+// read, so that a texture's neighbouring lookups find their tile again. The records belong to
+// durer's texture system, which lives until the process exits (TextureCache above), and are
+// destroyed with their thread.
+OIIO::TextureSystem::Perthread* thread_info_for(OIIO::TextureSystem* system, OIIO::TextureSystem::TextureHandle* handle) {
+  constexpr int kSlots = 8;
+  struct Slots {
+    OIIO::TextureSystem* system = nullptr;
+    OIIO::TextureSystem::TextureHandle* handle[kSlots] = {};
+    OIIO::TextureSystem::Perthread* info[kSlots] = {};
+    uint64_t used[kSlots] = {};
+    uint64_t clock = 0;
+    ~Slots() {
+      for (OIIO::TextureSystem::Perthread* p : info)
+        if (p) system->destroy_thread_info(p);
+    }
+  };
+  thread_local Slots slots;
+  slots.system = system;
+  int oldest = 0;
+  for (int i = 0; i < kSlots; ++i) {
+    if (slots.handle[i] == handle && slots.info[i]) {
+      slots.used[i] = ++slots.clock;
+      return slots.info[i];
+    }
+    if (slots.used[i] < slots.used[oldest]) oldest = i;
+  }
+  // The least recently used slot takes this texture; its record is reused as it is (a
+  // record is not tied to a file: its cached tile is simply missed once).
+  if (!slots.info[oldest]) slots.info[oldest] = system->create_thread_info();
+  slots.handle[oldest] = handle;
+  slots.used[oldest] = ++slots.clock;
+  return slots.info[oldest];
+}
+
 class OiioTexture final : public Texture {
  public:
   OiioTexture(std::shared_ptr<TextureFile> file, OIIO::TextureSystem* system,
@@ -250,7 +289,7 @@ class OiioTexture final : public Texture {
   TextureSample lookup(float s, float t) const override {
     OIIO::TextureOpt options = options_;  // texture() takes it by non-const reference
     float v[4] = {1, 1, 1, 1};
-    system_->texture(handle_, system_->get_perthread_info(), options, s, t, 0, 0, 0, 0, channels_, v);
+    system_->texture(handle_, thread_info_for(system_, handle_), options, s, t, 0, 0, 0, 0, channels_, v);
     switch (channels_) {
       case 1: return {Rgb(v[0], v[0], v[0]), 1.0f};
       case 2: return {Rgb(v[0], v[0], v[0]), v[1]};
