@@ -25,6 +25,7 @@
 #include "shading/bsdfs.h"
 #include "shading/material_bsdf.h"
 #include "tests/base64.h"
+#include "tests/bsdf_cells.h"
 #include "tests/chi2.h"
 #include "tests/test_support.h"
 
@@ -324,30 +325,12 @@ TEST(ClearcoatFrameSampling, directions_follow_pdf_and_mean_weight_is_the_integr
     for (float cos_o : {0.85f, 0.3f}) {
       const GltfBSDF bsdf(kFrame, c.base, c.metallic, c.roughness, 1.5f, c.transmission, c.layers, std::nullopt, c.coat);
       const Vec3 wo = kFrame.to_world(spherical(cos_o, 0.3f));
-      std::vector<double> observed(kTheta * kPhi + 1, 0.0), expected(kTheta * kPhi + 1, 0.0);
-      Pcg32 rng(4321 + uint64_t(cos_o * 100), 9);
-      int inconsistent = 0;
-      Rgb weight_sum(0.0f), delta_sum(0.0f);
-      for (int i = 0; i < kSamples; ++i) {
-        const float uc = rng.next_float(), u1 = rng.next_float(), u2 = rng.next_float();
-        const auto s = bsdf.sample(wo, uc, u1, u2);
-        if (!s || s->is_specular()) {
-          observed.back() += 1;
-          if (s) delta_sum += s->weight;
-          continue;
-        }
-        weight_sum += s->weight;
-        const float p = bsdf.pdf(wo, s->wi);
-        const Rgb w = bsdf.eval(wo, s->wi) / p;
-        if (std::fabs(p - s->pdf) > 1e-3f * p + 1e-6f || max_abs_component(w - s->weight) > 1e-3f * max_abs_component(w) + 1e-5f)
-          ++inconsistent;
-        const Vec3 l = kFrame.to_local(s->wi);
-        const float theta = std::acos(std::clamp(l.z, -1.0f, 1.0f));
-        float phi = std::atan2(l.y, l.x);
-        if (phi < 0) phi += 2 * kPi;
-        const int a = std::min(kTheta - 1, int(theta / kPi * kTheta)), b = std::min(kPhi - 1, int(phi / (2 * kPi) * kPhi));
-        observed[size_t(a * kPhi + b)] += 1;
-      }
+      testing::SampledCells cells = testing::sample_into_cells(bsdf, kFrame, wo, kSamples, Pcg32(4321 + uint64_t(cos_o * 100), 9), kTheta, kPhi);
+      std::vector<double>& observed = cells.observed;
+      std::vector<double> expected(kTheta * kPhi + 1, 0.0);
+      const auto& inconsistent = cells.inconsistent;
+      const auto& weight_sum = cells.weight_sum;
+      const auto& delta_sum = cells.delta_sum;
       // 30 × 30 sub-cells: at cos_o 0.3 the all_layers coat sees wo 85° off its normal, and its
       // grazing lobe (alpha 0.09) is too narrow for the 6 × 6 rule of the other tests (their
       // expected counts are then a few % off in its cells, and chi² fails on a correct BSDF).

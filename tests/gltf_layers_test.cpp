@@ -30,6 +30,7 @@
 #include "shading/spectrum.h"
 #include "shading/thin_film.h"
 #include "shading/whitted_integrator.h"
+#include "tests/bsdf_cells.h"
 #include "tests/chi2.h"
 #include "tests/base64.h"
 #include "tests/test_support.h"
@@ -321,30 +322,12 @@ TEST(GltfLayerSampling, directions_follow_pdf_and_mean_weight_is_the_integral_of
     for (float cos_o : {0.85f, 0.2f}) {
       const GltfBSDF bsdf(kFrame, c.base, c.metallic, c.roughness, 1.5f, c.transmission, c.layers);
       const Vec3 wo = kFrame.to_world(spherical(cos_o, 0.3f));
-      std::vector<double> observed(kTheta * kPhi + 1, 0.0), expected(kTheta * kPhi + 1, 0.0);
-      Pcg32 rng(1234 + uint64_t(cos_o * 100), 5);
-      int inconsistent = 0;
-      Rgb weight_sum(0.0f), delta_sum(0.0f);
-      for (int i = 0; i < kSamples; ++i) {
-        const float uc = rng.next_float(), u1 = rng.next_float(), u2 = rng.next_float();
-        const auto s = bsdf.sample(wo, uc, u1, u2);
-        if (!s || s->is_specular()) {
-          observed.back() += 1;
-          if (s) delta_sum += s->weight;
-          continue;
-        }
-        weight_sum += s->weight;
-        const float p = bsdf.pdf(wo, s->wi);
-        const Rgb w = bsdf.eval(wo, s->wi) / p;
-        if (std::fabs(p - s->pdf) > 1e-3f * p + 1e-6f || max_abs_component(w - s->weight) > 1e-3f * max_abs_component(w) + 1e-5f)
-          ++inconsistent;
-        const Vec3 l = kFrame.to_local(s->wi);
-        const float theta = std::acos(std::clamp(l.z, -1.0f, 1.0f));
-        float phi = std::atan2(l.y, l.x);
-        if (phi < 0) phi += 2 * kPi;
-        const int a = std::min(kTheta - 1, int(theta / kPi * kTheta)), b = std::min(kPhi - 1, int(phi / (2 * kPi) * kPhi));
-        observed[size_t(a * kPhi + b)] += 1;
-      }
+      testing::SampledCells cells = testing::sample_into_cells(bsdf, kFrame, wo, kSamples, Pcg32(1234 + uint64_t(cos_o * 100), 5), kTheta, kPhi);
+      std::vector<double>& observed = cells.observed;
+      std::vector<double> expected(kTheta * kPhi + 1, 0.0);
+      const auto& inconsistent = cells.inconsistent;
+      const auto& weight_sum = cells.weight_sum;
+      const auto& delta_sum = cells.delta_sum;
       // Expected counts, and the integral of eval over the sphere by the same quadrature.
       double covered = 0;
       Rgb integral(0.0f);

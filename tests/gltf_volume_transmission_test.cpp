@@ -18,6 +18,7 @@
 #include "shading/bsdfs.h"
 #include "shading/material_bsdf.h"
 #include "shading/path_integrator.h"
+#include "tests/bsdf_cells.h"
 #include "tests/chi2.h"
 
 namespace durer {
@@ -141,28 +142,11 @@ TEST(GltfVolumeTransmission, combined_bsdf_samples_directions_as_its_pdf_says) {
       layers.clearcoat_roughness = c.coat_roughness;
       const GltfBSDF bsdf = volume_gltf(c.inside, c.base, c.metallic, c.roughness, c.transmission, layers);
       const Vec3 wo = kFrame.to_world(spherical(c.inside ? -cos_o : cos_o, 0.3f));
-      std::vector<double> observed(kTheta * kPhi + 1, 0.0), expected(kTheta * kPhi + 1, 0.0);
-      Pcg32 rng(4321 + uint64_t(cos_o * 100), 9);
-      int inconsistent = 0, transmitted = 0;
-      for (int i = 0; i < kSamples; ++i) {
-        const float uc = rng.next_float(), u1 = rng.next_float(), u2 = rng.next_float();
-        const auto s = bsdf.sample(wo, uc, u1, u2);
-        if (!s || s->is_specular()) {
-          observed.back() += 1;
-          continue;
-        }
-        const float p = bsdf.pdf(wo, s->wi);
-        const Rgb w = bsdf.eval(wo, s->wi) / p;
-        if (std::fabs(p - s->pdf) > 1e-3f * p + 1e-6f || max_abs_component(w - s->weight) > 1e-3f * max_abs_component(w) + 1e-5f)
-          ++inconsistent;
-        transmitted += (s->lobe & kLobeTransmission) != 0;
-        const Vec3 l = kFrame.to_local(s->wi);
-        const float theta = std::acos(std::clamp(l.z, -1.0f, 1.0f));
-        float phi = std::atan2(l.y, l.x);
-        if (phi < 0) phi += 2 * kPi;
-        const int a = std::min(kTheta - 1, int(theta / kPi * kTheta)), b = std::min(kPhi - 1, int(phi / (2 * kPi) * kPhi));
-        observed[size_t(a * kPhi + b)] += 1;
-      }
+      testing::SampledCells cells = testing::sample_into_cells(bsdf, kFrame, wo, kSamples, Pcg32(4321 + uint64_t(cos_o * 100), 9), kTheta, kPhi);
+      std::vector<double>& observed = cells.observed;
+      std::vector<double> expected(kTheta * kPhi + 1, 0.0);
+      const auto& inconsistent = cells.inconsistent;
+      const auto& transmitted = cells.transmitted;
       double covered = 0;
       for (int a = 0; a < kTheta; ++a)
         for (int b = 0; b < kPhi; ++b) {
