@@ -1220,13 +1220,21 @@ Scene scene_from_model(tinygltf::Model& model, const EncodedImages& images, cons
   const AccessorReader reader(model, path);
   // The base's normal map, else the clearcoat's, decides the set: the coat's map shares the
   // base's tangents (KHR_materials_clearcoat).
-  const auto tangent_set = [&scene](uint32_t material) {
-    const Material& m = scene.materials[material];
-    const Texture* map = m.normal_texture.get();
-    if (!map && m.layers.factors.has_clearcoat()) map = m.layers.clearcoat_normal_texture.get();
-    if (!map) return -1;
+  const auto set_of = [](const Texture* map) {
     const auto* mapped = dynamic_cast<const MappedTexture*>(map);
     return mapped ? mapped->set() : 0;
+  };
+  const auto tangent_set = [&scene, &set_of](uint32_t material) {
+    const Material& m = scene.materials[material];
+    const Texture* map = m.normal_texture.get();
+    const Texture* coat = m.layers.factors.has_clearcoat() ? m.layers.clearcoat_normal_texture.get() : nullptr;
+    // One tangent frame per vertex: a coat map on another coordinate set is read on it, in the
+    // base's tangents.
+    if (map && coat && set_of(map) != set_of(coat))
+      warn_once("a clearcoat normal map on another TEXCOORD set than the base's normal map uses the base's tangents");
+    if (!map) map = coat;
+    if (!map) return -1;
+    return set_of(map);
   };
   // COLOR_0 multiplies the base colour of the materials of the meshes that have it.
   const auto mark_vertex_colors = [&scene](const TriangleMesh& mesh) {
