@@ -180,6 +180,16 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
   };
   [[maybe_unused]] std::conditional_t<kRecord, std::vector<Recorded>, std::nullptr_t> chain{};
   [[maybe_unused]] RayTreeNode* node = tree;
+  // The ray's node records the emission `Le` it picked up, with its MIS weight and the light
+  // it came from (-1: the background).
+  [[maybe_unused]] const auto record_emission = [&](const Spectrum& Le, float weight, int light) {
+    if constexpr (kRecord) {
+      node->emission = lanes.to_rgb(Le * weight);
+      node->contribution = lanes.to_rgb(beta * Le * weight);
+      node->mis_weight = weight;
+      node->light = light;
+    }
+  };
   for (int depth = 0;;) {
     Hit hit_storage;
     const Hit* hit = nullptr;
@@ -226,11 +236,7 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
           weight = power_heuristic(bsdf_pdf, light_pdf);
         }
         L += beta * lanes.illuminant(Le) * weight;
-        if constexpr (kRecord) {
-          node->emission = lanes.to_rgb(lanes.illuminant(Le) * weight);
-          node->contribution = lanes.to_rgb(beta * lanes.illuminant(Le) * weight);
-          node->mis_weight = weight;
-        }
+        record_emission(lanes.illuminant(Le), weight, light_hit.light);
       }
       if constexpr (kRecord) {
         node->hit = node->hit_light = true;
@@ -254,20 +260,11 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
           if (depth > 0 && !specular_bounce)
             weight = power_heuristic(bsdf_pdf, light_choice_pdf(environment_) * env.pdf_escaped(w));
           L += beta * lanes.illuminant(Le) * weight;
-          if constexpr (kRecord) {
-            node->emission = lanes.to_rgb(lanes.illuminant(Le) * weight);
-            node->contribution = lanes.to_rgb(beta * lanes.illuminant(Le) * weight);
-            node->mis_weight = weight;
-            node->light = environment_;
-          }
+          record_emission(lanes.illuminant(Le), weight, environment_);
         }
       } else if (scene_.background != Rgb(0.0f)) {
         L += beta * lanes.illuminant(scene_.background);
-        if constexpr (kRecord) {
-          node->emission = lanes.to_rgb(lanes.illuminant(scene_.background));
-          node->contribution = lanes.to_rgb(beta * lanes.illuminant(scene_.background));
-          node->mis_weight = 1.0f;
-        }
+        record_emission(lanes.illuminant(scene_.background), 1.0f, -1);
       }
       if constexpr (kRecord) node->terminated = PathEnd::Escaped;
       break;
@@ -304,12 +301,7 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
         weight = power_heuristic(bsdf_pdf, light_pdf);
       }
       L += beta * lanes.illuminant(m.emission) * weight;
-      if constexpr (kRecord) {
-        node->emission = lanes.to_rgb(lanes.illuminant(m.emission) * weight);
-        node->contribution = lanes.to_rgb(beta * lanes.illuminant(m.emission) * weight);
-        node->mis_weight = weight;
-        node->light = light;
-      }
+      record_emission(lanes.illuminant(m.emission), weight, light);
     }
     if (depth >= options_.max_depth) {
       if constexpr (kRecord) node->terminated = PathEnd::MaxDepth;

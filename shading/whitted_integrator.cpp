@@ -160,6 +160,11 @@ Rgb WhittedDirectLighting::area_lighting(const Hit& hit, const Material& m, cons
   // stream does not depend on which strata are evaluated, and whether it has been evaluated.
   float sample_u[kMaxSamples], sample_v[kMaxSamples];
   bool evaluated[kMaxSamples];
+  // Shadow-ray packets (below), made once for every light: Ray's member initialisers make
+  // each array a memset.
+  Ray rays[Intersector::kPacketSize];
+  int lane[Intersector::kPacketSize];
+  bool blocked[Intersector::kPacketSize];
   // One BSDF for the shading point, whichever light's samples it reflects.
   BSDFStorage storage;
   const BSDF& bsdf = direct_light_bsdf(m, hit, n, to_viewer, storage);
@@ -363,9 +368,6 @@ Rgb WhittedDirectLighting::area_lighting(const Hit& hit, const Material& m, cons
       // The samples' shadow rays all leave this point for one light: coherent enough to go
       // as packets of up to 16 (Intersector::occluded_packet), in the samples' order, so
       // that the sum is the same as one by one.
-      Ray rays[Intersector::kPacketSize];
-      int lane[Intersector::kPacketSize];
-      bool blocked[Intersector::kPacketSize];
       for (int i = 0; i < count;) {
         int k = 0;
         for (; i < count && k < Intersector::kPacketSize; ++i) {
