@@ -1,7 +1,7 @@
 """Builds a peer scene (scripts/peers/scenes.py) in Blender and renders it with Cycles.
 
 Runs inside Blender; scripts/peers/render_cycles.py calls it as
-  blender -b --factory-startup --python scripts/peers/cycles_scene.py -- SCENE W H SPP SEED... OUT_PREFIX
+  blender -b --factory-startup --python scripts/peers/cycles_scene.py -- [--threads N] SCENE W H SPP SEED... OUT_PREFIX
 and writes OUT_PREFIX<seed>.exr (linear RGBA float) for each seed.
 
 What is matched and what is not (Cycles in Blender 3.4):
@@ -10,10 +10,19 @@ What is matched and what is not (Cycles in Blender 3.4):
     colour = radiance (Cycles' mesh emission is radiance; it emits from both sides, which the
     scenes' lights, with nothing behind them, do not show). Hidden from camera rays where the
     scene says so.
-  - diffuse: Diffuse BSDF, roughness 0 (Lambert). Glass: Glass BSDF, sharp, IOR as given.
+  - diffuse: Diffuse BSDF, roughness 0 (Lambert). Glass: Glass BSDF, sharp, IOR as given;
+    rough glass: Glass BSDF, GGX, roughness sqrt(alpha) (Cycles squares its roughness).
+  - conductors with a complex index: Cycles 3.4 has none. They become a Principled BSDF,
+    metallic 1, single-scattering GGX of roughness sqrt(alpha), base colour the conductor's
+    reflectance at normal incidence ((n-1)^2 + k^2) / ((n+1)^2 + k^2) per channel: the same at
+    normal incidence, but Principled's Fresnel towards grazing is its own (not the complex
+    Fresnel), so gold at grazing angles differs. The speed comparison measures Cycles against
+    its own converged image for this reason.
+  - environment: the World's Environment Texture (equirectangular, linear, bilinear), its
+    direction rotated by a Mapping node so that each world direction reads the texel durer and
+    Mitsuba read (see world()); Background strength 1; Cycles' own world importance sampling.
   - spheres: UV spheres, 256 segments x 128 rings, smooth shaded: Cycles 3.4 has no analytic
     sphere for a mesh object, so silhouettes and refraction differ a little from the others'.
-  - conductors with a complex index: none in Cycles 3.4; scenes with them are refused.
   - light transport: no clamping, no glossy filter, no light threshold, no adaptive sampling,
     no denoising; "direct" scenes: 0 bounces; "path": max_depth - 1 bounces of every kind.
 """
@@ -21,6 +30,7 @@ What is matched and what is not (Cycles in Blender 3.4):
 import math
 import os
 import sys
+import time
 
 import bpy
 from mathutils import Matrix, Vector
@@ -49,6 +59,19 @@ def material(name, m, emission=None):
         node.distribution = "SHARP"
         node.inputs["IOR"].default_value = m["ior"]
         node.inputs["Color"].default_value = (1, 1, 1, 1)
+    elif m["type"] == "dielectric":
+        node = nodes.new("ShaderNodeBsdfGlass")
+        node.distribution = "GGX"
+        node.inputs["Roughness"].default_value = math.sqrt(m["alpha"])
+        node.inputs["IOR"].default_value = m["ior"]
+        node.inputs["Color"].default_value = (1, 1, 1, 1)
+    elif m["type"] == "conductor" and "eta" in m and not m.get("alpha_u"):
+        node = nodes.new("ShaderNodeBsdfPrincipled")
+        node.distribution = "GGX"
+        f0 = [((n - 1) ** 2 + k * k) / ((n + 1) ** 2 + k * k) for n, k in zip(m["eta"], m["k"])]
+        node.inputs["Base Color"].default_value = (*f0, 1.0)
+        node.inputs["Metallic"].default_value = 1.0
+        node.inputs["Roughness"].default_value = math.sqrt(m.get("alpha", 0.0))
     else:
         raise SystemExit(f"cycles_scene: no Cycles 3.4 equivalent for material {name} ({m})")
     links.new(node.outputs[0], out.inputs["Surface"])
@@ -65,11 +88,44 @@ def quad_object(name, corner, edge_u, edge_v, mat):
     return obj
 
 
-def build(s, width, height, spp):
+def world(s):
+    """The scene's equirectangular environment as Cycles' World.
+
+    durer and Mitsuba read world direction w at e = Rx(angle)^-1 w (the environment's frame, +Y
+    up), at u = atan2(e.x, -e.z) / 2pi, v = acos(e.y) / pi from the image's top. Cycles' Environment
+    Texture reads vector b at u = 1/2 - atan2(b.y, b.x) / 2pi, v = acos(b.z) / pi from the top. The
+    two agree when b = (e.z, e.x, e.y), a cyclic permutation (a rotation), so the Mapping node
+    rotates w by P * Rx(angle)^-1."""
+    w = bpy.data.worlds.new("environment")
+    w.use_nodes = True
+    nodes, links = w.node_tree.nodes, w.node_tree.links
+    nodes.clear()
+    coords = nodes.new("ShaderNodeTexCoord")
+    mapping = nodes.new("ShaderNodeMapping")
+    mapping.vector_type = "VECTOR"
+    permute = Matrix(((0, 0, 1), (1, 0, 0), (0, 1, 0)))
+    rotate = Matrix.Rotation(math.radians(s.environment_rotation_x), 3, "X").transposed()
+    mapping.inputs["Rotation"].default_value = (permute @ rotate).to_euler("XYZ")
+    tex = nodes.new("ShaderNodeTexEnvironment")
+    tex.image = bpy.data.images.load(os.path.join(scenes.REPO, s.environment_file))
+    tex.image.colorspace_settings.name = "Non-Color"  # linear data, passed through
+    tex.interpolation = "Linear"
+    tex.projection = "EQUIRECTANGULAR"
+    background = nodes.new("ShaderNodeBackground")
+    background.inputs["Strength"].default_value = 1.0
+    out = nodes.new("ShaderNodeOutputWorld")
+    links.new(coords.outputs["Generated"], mapping.inputs["Vector"])
+    links.new(mapping.outputs["Vector"], tex.inputs["Vector"])
+    links.new(tex.outputs["Color"], background.inputs["Color"])
+    links.new(background.outputs["Background"], out.inputs["Surface"])
+    return w
+
+
+def build(s, width, height, spp, threads=0):
     scene = bpy.context.scene
     for obj in list(bpy.data.objects):
         bpy.data.objects.remove(obj)
-    scene.world = None  # black background
+    scene.world = world(s) if s.environment_file else None  # None: a black background
 
     mats = {name: material(name, m) for name, m in s.materials.items()}
     for q in s.quads:
@@ -103,17 +159,29 @@ def build(s, width, height, spp):
 
     # Cycles' 0 bounces is direct light only; durer's max_depth counts one more.
     unbiased_cycles(width, height, spp, 0 if s.integrator == "direct" else s.max_depth - 1)
+    if threads:
+        scene.render.threads_mode = "FIXED"
+        scene.render.threads = threads
 
 
 def main():
     argv = sys.argv[sys.argv.index("--") + 1:]
+    threads = 0
+    if argv[:1] == ["--threads"]:
+        threads, argv = int(argv[1]), argv[2:]
     name, width, height, spp = argv[0], int(argv[1]), int(argv[2]), int(argv[3])
     seeds, prefix = [int(a) for a in argv[4:-1]], argv[-1]
-    build(scenes.scene(name), width, height, spp)
+    build(scenes.scene(name), width, height, spp, threads)
     for seed in seeds:
         bpy.context.scene.cycles.seed = seed
         bpy.context.scene.render.filepath = f"{prefix}{seed}.exr"
-        bpy.ops.render.render(write_still=True)
+        # The render alone (Cycles' scene sync, BVH build and sampling; the EXR write is after it),
+        # for scripts/peers/speed.py; process_time counts every thread of this process.
+        start, start_cpu = time.monotonic(), time.process_time()
+        bpy.ops.render.render(write_still=False)
+        wall, cpu = time.monotonic() - start, time.process_time() - start_cpu
+        bpy.data.images["Render Result"].save_render(bpy.context.scene.render.filepath)
+        print(f"cycles_scene: seed {seed} render {wall:.3f} s (CPU {cpu:.3f} s)", flush=True)
 
 
 main()

@@ -7,7 +7,7 @@
 Blender builds and renders the scene (scripts/peers/cycles_scene.py, which says what is and
 is not matched) in --passes independent passes; this script averages them with numpy and
 writes <scene>_cycles.exr (and with --variance <scene>_cycles_variance.exr, the variance of
-each pixel's estimate). Only scenes whose materials Cycles 3.4 has: cornell_direct, cornell_gi.
+each pixel's estimate). Scenes whose materials Cycles 3.4 has or approximates (cycles_scene.py says how): cornell_direct, cornell_gi, environment_objects.
 """
 
 import argparse
