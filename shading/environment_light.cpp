@@ -61,6 +61,11 @@ std::optional<LightLiSample> EnvironmentLight::sample_li(const Vec3& p, float u1
     if (!(pdf_uv > 0) || !(sin_theta > 0)) return std::nullopt;
     s.wi = normalize(environment_.to_world.vector(environment_uv_to_direction(u, v)));
     s.pdf = pdf_uv / (2.0f * kPi * kPi * sin_theta);
+    // The radiance where the sample was drawn, without mapping the direction back to (u, v)
+    // (an atan2 and an acos per sample; the round trip moves (u, v) by rounding only).
+    s.L = environment_.lookup(u, v) * environment_.intensity;
+    s.point = p + s.wi;
+    return s;
   }
   s.L = escaped(s.wi);
   s.point = p + s.wi;
@@ -80,12 +85,28 @@ float EnvironmentLight::pdf_escaped(const Vec3& w) const {
   float u, v;
   const Vec3 local = environment_local(environment_, w);
   environment_direction_to_uv(local, u, v);
-  const float sin_theta = std::sqrt(std::max(0.0f, 1.0f - local.y * local.y));
+  return pdf_at(u, v, local.y);
+}
+
+Rgb EnvironmentLight::escaped(const Vec3& w, float& pdf) const {
+  if (!environment_.has_image()) {
+    pdf = pdf_escaped(w);
+    return environment_.radiance(w);
+  }
+  float u, v;
+  const Vec3 local = environment_local(environment_, w);
+  environment_direction_to_uv(local, u, v);
+  pdf = pdf_at(u, v, local.y);
+  return environment_.lookup(u, v) * environment_.intensity;
+}
+
+float EnvironmentLight::pdf_at(float u, float v, float y) const {
+  const float sin_theta = std::sqrt(std::max(0.0f, 1.0f - y * y));
   if (!(sin_theta > 0)) return 0.0f;
   const int width = environment_.width;
   const int x = std::clamp(int(cell_s(u) * float(width)), 0, width - 1);
-  const int y = std::clamp(int(v * float(cell_rows_)), 0, cell_rows_ - 1);
-  return distribution_.pdf(x, y) / (2.0f * kPi * kPi * sin_theta);
+  const int row = std::clamp(int(v * float(cell_rows_)), 0, cell_rows_ - 1);
+  return distribution_.pdf(x, row) / (2.0f * kPi * kPi * sin_theta);
 }
 
 }  // namespace durer

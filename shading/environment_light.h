@@ -42,8 +42,12 @@ class EnvironmentLight final : public Light {
   Rgb emitted(const Vec3&, const Vec3&) const override { return Rgb(0.0f); }
   Rgb escaped(const Vec3& w) const override { return environment_.radiance(w); }
   float pdf_escaped(const Vec3& w) const override;
+  // Both from one mapping of w to image coordinates (the same values as the two calls).
+  Rgb escaped(const Vec3& w, float& pdf) const override;
 
  private:
+  // pdf_escaped at image coordinates (u, v) of a direction whose environment-frame y is `y`.
+  float pdf_at(float u, float v, float y) const;
   const Environment& environment_;
   // The distribution's (s, t) of image coordinates (u, v): cell (x, y) of the distribution is
   // the square between texel columns x, x + 1 and rows y, y + 1.

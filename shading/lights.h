@@ -53,6 +53,12 @@ class Light {
   virtual Rgb escaped(const Vec3& w) const { return Rgb(0.0f); }
   // The pdf per steradian with which sample_li draws the unit direction w.
   virtual float pdf_escaped(const Vec3& w) const { return 0.0f; }
+  // escaped(w) with pdf_escaped(w), for an escaping ray that MIS weighs: one light can find
+  // both from one look-up of the direction.
+  virtual Rgb escaped(const Vec3& w, float& pdf) const {
+    pdf = pdf_escaped(w);
+    return escaped(w);
+  }
 };
 
 // A point, spot or directional light (renderer/light.h's PointLight).

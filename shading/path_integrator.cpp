@@ -254,11 +254,12 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
       const Vec3 w = normalize(ray.direction);
       if (environment_ >= 0) {
         const Light& env = *lights_[size_t(environment_)];
-        const Rgb Le = env.escaped(w);
+        const bool weighed = depth > 0 && !specular_bounce;
+        float light_pdf = 0;
+        const Rgb Le = weighed ? env.escaped(w, light_pdf) : env.escaped(w);
         if (Le != Rgb(0.0f)) {
           float weight = 1.0f;
-          if (depth > 0 && !specular_bounce)
-            weight = power_heuristic(bsdf_pdf, light_choice_pdf(environment_) * env.pdf_escaped(w));
+          if (weighed) weight = power_heuristic(bsdf_pdf, light_choice_pdf(environment_) * light_pdf);
           L += beta * lanes.illuminant(Le) * weight;
           record_emission(lanes.illuminant(Le), weight, environment_);
         }

@@ -255,7 +255,14 @@ TEST(EnvironmentLight, a_sample_carries_the_radiance_and_pdf_of_its_direction_at
     ASSERT_TRUE(s);
     EXPECT_TRUE(std::isinf(s->distance));
     EXPECT_NEAR(length(s->wi), 1.0f, 1e-5f);
-    expect_rgb_near(s->L, light.escaped(s->wi), 1e-5f * std::max(1.0f, max_component(s->L)));
+    // The sample's radiance is looked up where it was drawn; escaped() maps the direction back
+    // to (u, v), which rounding moves, most near the poles, where atan2 of a direction's small
+    // x and z is ill-conditioned: on the sun's steep slope up to 1e-4 of L (the pdf's tolerance
+    // below allows the same round trip).
+    expect_rgb_near(s->L, light.escaped(s->wi), 1e-3f * std::max(1.0f, max_component(s->L)));
+    float pdf = -1;
+    expect_rgb_near(light.escaped(s->wi, pdf), light.escaped(s->wi), 0.0f);
+    EXPECT_EQ(pdf, light.pdf_escaped(s->wi));
     EXPECT_NEAR(s->pdf, light.pdf_escaped(s->wi), 1e-3f * s->pdf);
     EXPECT_NEAR(s->pdf, light.pdf_li(p, s->point, Vec3(0.0f)), 1e-3f * s->pdf);
   }
