@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -49,6 +50,41 @@ TEST(PiecewiseConstant1D, samples_fall_in_each_bin_in_proportion_to_its_value) {
   // The last bin holds half the mass, the others a quarter each; binomial sigma 0.0016.
   EXPECT_NEAR(double(in_last) / n, 0.5, 0.008);
   EXPECT_NEAR(double(n - in_last) / n / 2, 0.25, 0.008);
+}
+
+// The guide table's search must find the bin an inversion of the CDF by binary search finds,
+// on distributions where a guide cell spans many bins (a sun in a dim sky) and where many cells
+// share one bin, with runs of empty bins, and at the u just below each bin's CDF boundary.
+TEST(PiecewiseConstant1D, finds_the_bin_a_binary_search_of_the_cdf_finds) {
+  Pcg32 rng(7, 3);
+  for (int trial = 0; trial < 40; ++trial) {
+    const size_t n = 1 + size_t(rng.next_float() * 700);
+    std::vector<float> f(n);
+    for (float& x : f) {
+      const float r = rng.next_float();
+      x = r < 0.3f ? 0.0f : r < 0.95f ? r * 1e-3f : r * 1e4f;  // empty, dim, and a few suns
+    }
+    if (trial % 5 == 0) std::fill(f.begin(), f.end(), 0.0f);  // nothing to draw: the uniform CDF
+    const PiecewiseConstant1D d(f);
+    std::vector<double> cdf(n + 1, 0.0);
+    for (size_t i = 0; i < n; ++i) cdf[i + 1] = cdf[i] + double(std::max(f[i], 0.0f));
+    const double total = cdf[n];
+    for (size_t i = 1; i <= n; ++i) cdf[i] = total > 0 ? (i < n ? cdf[i] / total : 1.0) : double(i) / double(n);
+    std::vector<float> us;
+    for (int k = 0; k < 2000; ++k) us.push_back(rng.next_float());
+    for (size_t i = 1; i < n; ++i) {  // just below, at and above each boundary
+      const float b = float(cdf[i]);
+      us.insert(us.end(), {std::nextafter(b, 0.0f), b, std::nextafter(b, 1.0f)});
+    }
+    for (float u : us) {
+      const double ud = std::clamp(double(u), 0.0, std::nextafter(1.0, 0.0));
+      const size_t expected = std::min(size_t(std::upper_bound(cdf.begin(), cdf.end(), ud) - cdf.begin()) - 1, n - 1);
+      float pdf;
+      size_t bin;
+      d.sample(u, pdf, bin);
+      ASSERT_EQ(bin, expected) << "n " << n << " u " << u << " trial " << trial;
+    }
+  }
 }
 
 TEST(PiecewiseConstant2D, its_density_integrates_to_one_and_matches_what_sample_reports) {
