@@ -72,7 +72,7 @@ import render_mitsuba  # noqa: E402  (import_mitsuba, VARIANT)
 import scenes  # noqa: E402
 
 DURER_ENV = None  # durer's environment: this process's, before --warm-kernel-cache's HOME change
-DURER_TIME = re.compile(r"([0-9.]+) s \(CPU ([0-9.]+) s\)")
+DURER_TIME = re.compile(r"(?:([0-9]+) min )?([0-9.]+) s \(CPU ([0-9.]+) s\)")
 
 
 def loadavg():
@@ -113,8 +113,10 @@ def run_durer(durer, s, spp, width, height, threads, seed, work):
     if p.returncode != 0:
         raise SystemExit(f"speed: durer exited {p.returncode}: {stdout}{stderr}")
     m = DURER_TIME.search(stdout + stderr)
-    return {"wall_s": wall, "printed_render_s": float(m.group(1)) if m else None,
-            "printed_cpu_s": float(m.group(2)) if m else None, "seed": seed,
+    # durer prints "12.3 s (CPU ...)", or "1 min 04 s (CPU ...)" from a minute on.
+    printed = 60 * int(m.group(1) or 0) + float(m.group(2)) if m else None
+    return {"wall_s": wall, "printed_render_s": printed,
+            "printed_cpu_s": float(m.group(3)) if m else None, "seed": seed,
             "image": compare.read_exr(out)[..., :3]}
 
 
