@@ -37,7 +37,7 @@ from mathutils import Matrix, Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import scenes  # noqa: E402
-from cycles_settings import unbiased_cycles  # noqa: E402
+from cycles_settings import environment_world, unbiased_cycles  # noqa: E402
 
 
 def material(name, m, emission=None):
@@ -96,29 +96,9 @@ def world(s):
     Texture reads vector b at u = 1/2 - atan2(b.y, b.x) / 2pi, v = acos(b.z) / pi from the top. The
     two agree when b = (e.z, e.x, e.y), a cyclic permutation (a rotation), so the Mapping node
     rotates w by P * Rx(angle)^-1."""
-    w = bpy.data.worlds.new("environment")
-    w.use_nodes = True
-    nodes, links = w.node_tree.nodes, w.node_tree.links
-    nodes.clear()
-    coords = nodes.new("ShaderNodeTexCoord")
-    mapping = nodes.new("ShaderNodeMapping")
-    mapping.vector_type = "VECTOR"
     permute = Matrix(((0, 0, 1), (1, 0, 0), (0, 1, 0)))
     rotate = Matrix.Rotation(math.radians(s.environment_rotation_x), 3, "X").transposed()
-    mapping.inputs["Rotation"].default_value = (permute @ rotate).to_euler("XYZ")
-    tex = nodes.new("ShaderNodeTexEnvironment")
-    tex.image = bpy.data.images.load(os.path.join(scenes.REPO, s.environment_file))
-    tex.image.colorspace_settings.name = "Non-Color"  # linear data, passed through
-    tex.interpolation = "Linear"
-    tex.projection = "EQUIRECTANGULAR"
-    background = nodes.new("ShaderNodeBackground")
-    background.inputs["Strength"].default_value = 1.0
-    out = nodes.new("ShaderNodeOutputWorld")
-    links.new(coords.outputs["Generated"], mapping.inputs["Vector"])
-    links.new(mapping.outputs["Vector"], tex.inputs["Vector"])
-    links.new(tex.outputs["Color"], background.inputs["Color"])
-    links.new(background.outputs["Background"], out.inputs["Surface"])
-    return w
+    return environment_world(os.path.join(scenes.REPO, s.environment_file), (permute @ rotate).to_euler("XYZ"))
 
 
 def build(s, width, height, spp, threads=0):

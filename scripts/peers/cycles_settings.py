@@ -41,3 +41,34 @@ def unbiased_cycles(width, height, spp, bounces, seed=0):
     if hasattr(c, "use_light_tree"):  # Cycles 3.5 and later
         c.use_light_tree = False
     return scene
+
+
+def environment_world(image_path, rotation_euler, interpolation="Linear", map_resolution=None):
+    """An equirectangular environment as the scene's World: Texture Coordinate (Generated, the
+    ray's direction) -> Mapping (a VECTOR rotation by `rotation_euler`, XYZ radians) ->
+    Environment Texture (linear data, `interpolation`) -> Background of strength 1. With
+    `map_resolution`, Cycles' world importance map has that resolution instead of its own."""
+    world = bpy.data.worlds.new("environment")
+    world.use_nodes = True
+    nodes, links = world.node_tree.nodes, world.node_tree.links
+    nodes.clear()
+    coords = nodes.new("ShaderNodeTexCoord")
+    mapping = nodes.new("ShaderNodeMapping")
+    mapping.vector_type = "VECTOR"
+    mapping.inputs["Rotation"].default_value = rotation_euler
+    tex = nodes.new("ShaderNodeTexEnvironment")
+    tex.image = bpy.data.images.load(image_path, check_existing=True)
+    tex.image.colorspace_settings.name = "Non-Color"  # linear data, passed through
+    tex.interpolation = interpolation
+    tex.projection = "EQUIRECTANGULAR"
+    background = nodes.new("ShaderNodeBackground")
+    background.inputs["Strength"].default_value = 1.0
+    out = nodes.new("ShaderNodeOutputWorld")
+    links.new(coords.outputs["Generated"], mapping.inputs["Vector"])
+    links.new(mapping.outputs["Vector"], tex.inputs["Vector"])
+    links.new(tex.outputs["Color"], background.inputs["Color"])
+    links.new(background.outputs["Background"], out.inputs["Surface"])
+    if map_resolution:
+        world.cycles.sampling_method = "MANUAL"
+        world.cycles.sample_map_resolution = map_resolution
+    return world

@@ -47,7 +47,7 @@ import bpy
 from mathutils import Matrix, Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from cycles_settings import unbiased_cycles  # noqa: E402
+from cycles_settings import environment_world, unbiased_cycles  # noqa: E402
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 ENV = os.path.join(REPO, "assets", "environments", "sky_sun.exr")
@@ -67,30 +67,11 @@ def clear_scene():
 
 
 def set_world():
+    # The lookup direction turned +90 degrees about Blender's Z (the module's docstring says why).
     scene = bpy.context.scene
-    world = bpy.data.worlds.new("env")
-    world.use_nodes = True
-    nodes, links = world.node_tree.nodes, world.node_tree.links
-    nodes.clear()
-    coord = nodes.new("ShaderNodeTexCoord")
-    mapping = nodes.new("ShaderNodeMapping")
-    mapping.vector_type = "POINT"
-    mapping.inputs["Rotation"].default_value = (0.0, 0.0, math.radians(90.0))
-    tex = nodes.new("ShaderNodeTexEnvironment")
-    tex.image = bpy.data.images.load(ENV, check_existing=True)
-    tex.image.colorspace_settings.name = "Linear"
-    tex.interpolation = "Closest"
-    tex.projection = "EQUIRECTANGULAR"
-    bg = nodes.new("ShaderNodeBackground")
-    bg.inputs["Strength"].default_value = 1.0
-    out = nodes.new("ShaderNodeOutputWorld")
-    links.new(coord.outputs["Generated"], mapping.inputs["Vector"])
-    links.new(mapping.outputs["Vector"], tex.inputs["Vector"])
-    links.new(tex.outputs["Color"], bg.inputs["Color"])
-    links.new(bg.outputs["Background"], out.inputs["Surface"])
-    world.cycles.sampling_method = "MANUAL"
-    world.cycles.sample_map_resolution = max(tex.image.size[0], 1)
-    scene.world = world
+    image = bpy.data.images.load(ENV, check_existing=True)
+    scene.world = environment_world(ENV, (0.0, 0.0, math.radians(90.0)), interpolation="Closest",
+                                    map_resolution=max(image.size[0], 1))
 
 
 def set_camera(cam_from, cam_at, fov_deg):
