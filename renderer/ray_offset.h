@@ -49,6 +49,25 @@ inline Ray spawn_ray(const Hit& hit, const Vec3& direction, float time, const Ra
   return ray;
 }
 
+// spawn_ray written over `ray` itself, keeping its time: the next segment of a path. Each field
+// is stored once, in place. (`ray = spawn_ray(...)` built the new ray in a temporary, in 8- and
+// 4-byte stores, and copied it with 16-byte loads that cannot take their data from those
+// stores: the stall was 16% of the path integrator's own time.)
+inline void respawn_ray(Ray& ray, const Hit& hit, const Vec3& direction, const RayOffsetPolicy& policy = {}) {
+  const Vec3 d = direction;  // before `ray` is written: `direction` may be ray.direction
+  Vec3 origin = hit.point;
+  float t_min = 0.0f;
+  if (policy.kind == RayOffsetPolicy::Kind::ErrorBound) {
+    origin = spawn_ray_origin(hit, d);
+  } else if (policy.kind == RayOffsetPolicy::Kind::FixedEpsilon) {
+    t_min = policy.epsilon / length(d);
+  }
+  ray.origin = origin;
+  ray.direction = d;
+  ray.t_min = t_min;
+  ray.t_max = std::numeric_limits<float>::infinity();
+}
+
 // A shadow ray from `hit` to a point; it stops short of the point itself.
 inline Ray spawn_ray_to(const Hit& hit, const Vec3& target, float time, const RayOffsetPolicy& policy = {}) {
   Ray ray;

@@ -272,7 +272,7 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
     }
     const Material& stored = scene_.materials[hit->material];
     if (holes < kMaxHolePasses && passes_through_hole(stored, *hit, context.rng)) {
-      ray = spawn_ray(*hit, ray.direction, ray.time, options_.ray_offset);
+      respawn_ray(ray, *hit, ray.direction, options_.ray_offset);
       ++holes;
       continue;
     }
@@ -396,7 +396,7 @@ auto BasicPathIntegrator<Lanes>::trace_path(const Ray& camera_ray, const Hit* fi
       media = front ? media.entered(hit->material) : media.left(hit->material);
       eta_scale *= front ? eta * eta : 1.0f / (eta * eta);
     }
-    ray = spawn_ray(*hit, bs->wi, ray.time, options_.ray_offset);
+    respawn_ray(ray, *hit, bs->wi, options_.ray_offset);
     ++depth;
 
     // Russian roulette (pbrt-v4 §13.4.3): past rr_depth, a path continues with probability

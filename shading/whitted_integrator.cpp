@@ -539,7 +539,7 @@ auto BasicWhittedIntegrator<Lanes>::estimate(const Ray& camera_ray, bool hit_kno
       site.point = ray.site_point;
       site.geometric_normal = ray.site_normal;
       site.offset_scale = ray.site_offset;
-      ray.ray = spawn_ray(site, w, ray.ray.time, options_.ray_offset);
+      respawn_ray(ray.ray, site, w, options_.ray_offset);
       ++context.counters.secondary;
     }
     if (ray.node && ray.new_child) ray.node = ray.node->add_child(ray.kind);
