@@ -36,23 +36,11 @@ struct RayOffsetPolicy {
   float epsilon = 1e-4f;  // world-space distance along the ray, for FixedEpsilon
 };
 
-inline Ray spawn_ray(const Hit& hit, const Vec3& direction, float time, const RayOffsetPolicy& policy = {}) {
-  Ray ray;
-  ray.direction = direction;
-  ray.time = time;
-  if (policy.kind == RayOffsetPolicy::Kind::ErrorBound) {
-    ray.origin = spawn_ray_origin(hit, direction);
-  } else {
-    ray.origin = hit.point;
-    if (policy.kind == RayOffsetPolicy::Kind::FixedEpsilon) ray.t_min = policy.epsilon / length(direction);
-  }
-  return ray;
-}
-
-// spawn_ray written over `ray` itself, keeping its time: the next segment of a path. Each field
-// is stored once, in place. (`ray = spawn_ray(...)` built the new ray in a temporary, in 8- and
-// 4-byte stores, and copied it with 16-byte loads that cannot take their data from those
-// stores: the stall was 16% of the path integrator's own time.)
+// A secondary ray from `hit` along `direction`, written over `ray` itself, keeping its time:
+// the next segment of a path, each field stored once, in place. (`ray = spawn_ray(...)` built
+// the new ray in a temporary, in 8- and 4-byte stores, and copied it with 16-byte loads that
+// cannot take their data from those stores: the stall was 16% of the path integrator's own
+// time.)
 inline void respawn_ray(Ray& ray, const Hit& hit, const Vec3& direction, const RayOffsetPolicy& policy = {}) {
   const Vec3 d = direction;  // before `ray` is written: `direction` may be ray.direction
   Vec3 origin = hit.point;
@@ -66,6 +54,13 @@ inline void respawn_ray(Ray& ray, const Hit& hit, const Vec3& direction, const R
   ray.direction = d;
   ray.t_min = t_min;
   ray.t_max = std::numeric_limits<float>::infinity();
+}
+
+inline Ray spawn_ray(const Hit& hit, const Vec3& direction, float time, const RayOffsetPolicy& policy = {}) {
+  Ray ray;
+  ray.time = time;
+  respawn_ray(ray, hit, direction, policy);
+  return ray;
 }
 
 // A shadow ray from `hit` to a point; it stops short of the point itself.

@@ -52,4 +52,19 @@ inline SampledCells sample_into_cells(const BSDF& bsdf, const Frame& frame, cons
   return r;
 }
 
+// ∫ eval(wo, wi) dwi over the sphere by the midpoint rule on an n × n grid in (cos θ, φ)
+// about `frame` (dw = d cos θ dφ): the mean weight a sampler's draws must average to.
+inline Rgb eval_over_sphere(const BSDF& bsdf, const Frame& frame, const Vec3& wo, int n) {
+  constexpr float kPiF = 3.14159265358979323846f;
+  Rgb integral(0.0f);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const float z = -1.0f + 2.0f * (i + 0.5f) / n, phi = (j + 0.5f) / n * 2 * kPiF;
+      const float sin_theta = std::sqrt(std::max(0.0f, 1.0f - z * z));
+      const Vec3 local(sin_theta * std::cos(phi), sin_theta * std::sin(phi), z);
+      integral += bsdf.eval(wo, frame.to_world(local)) * float(2.0 / n * 2 * kPiF / n);
+    }
+  return integral;
+}
+
 }  // namespace durer::testing

@@ -145,6 +145,13 @@ std::optional<Delta> coat_delta(const BSDF& bsdf, const Vec3& wo) {
   }
   return std::nullopt;
 }
+// The coat's delta lobe at a shaded hit, seen from kWo.
+std::optional<Delta> coat_delta(const Shaded& shaded) {
+  MaterialScratch scratch;
+  BSDFStorage storage;
+  const Material& m = material_at_hit(shaded.scene.materials[0], shaded.hit, scratch);
+  return coat_delta(make_bsdf(m, shaded.hit, kWo, 1.0f, storage), kWo);
+}
 
 void expect_near(const Vec3& a, const Vec3& b, float tolerance, const char* what) {
   EXPECT_NEAR(a.x, b.x, tolerance) << what;
@@ -163,10 +170,7 @@ TEST(ClearcoatNormal, a_coat_map_reflects_as_the_plane_tilted_to_its_normal_and_
     ASSERT_FALSE(black.scene.meshes.at(0).tangents.empty()) << "the coat's map alone asks for tangents";
     expect_near(black.hit.shading_normal, Vec3(0, 0, 1), 1e-6f, "the base's normal stays the plane's");
     expect_near(black.hit.coat_normal, nc, 1e-5f, "the coat's normal is its map's");
-    MaterialScratch scratch;
-    BSDFStorage storage;
-    const Material& m = material_at_hit(black.scene.materials[0], black.hit, scratch);
-    const std::optional<Delta> d = coat_delta(make_bsdf(m, black.hit, kWo, 1.0f, storage), kWo);
+    const std::optional<Delta> d = coat_delta(black);
     ASSERT_TRUE(d.has_value());
     // The plane tilted to nc: the mirror about nc, with Fresnel at wo·nc.
     expect_near(d->wi, mirror(kWo, nc), 1e-5f, "mirror direction");
@@ -181,10 +185,7 @@ TEST(ClearcoatNormal, a_coat_map_reflects_as_the_plane_tilted_to_its_normal_and_
       ray.direction = -kWo;
       ASSERT_TRUE(intersector->intersect(ray, tilted.hit));
     }
-    MaterialScratch scratch2;
-    BSDFStorage storage2;
-    const Material& m2 = material_at_hit(tilted.scene.materials[0], tilted.hit, scratch2);
-    const std::optional<Delta> t = coat_delta(make_bsdf(m2, tilted.hit, kWo, 1.0f, storage2), kWo);
+    const std::optional<Delta> t = coat_delta(tilted);
     ASSERT_TRUE(t.has_value());
     expect_near(d->wi, t->wi, 1e-5f, "as the tilted plane");
     EXPECT_NEAR(d->reflectance, t->reflectance, 1e-5f);
@@ -236,10 +237,7 @@ TEST(ClearcoatNormal, both_maps_each_tilt_their_own_layer) {
   Shaded s = shade(quad_file(dir, coated_material(0.0f, true, true), {"coat.ppm", "base.ppm"}));
   expect_near(s.hit.shading_normal, nb, 1e-5f, "base");
   expect_near(s.hit.coat_normal, nc, 1e-5f, "coat");
-  MaterialScratch scratch;
-  BSDFStorage storage;
-  const Material& m = material_at_hit(s.scene.materials[0], s.hit, scratch);
-  const std::optional<Delta> d = coat_delta(make_bsdf(m, s.hit, kWo, 1.0f, storage), kWo);
+  const std::optional<Delta> d = coat_delta(s);
   ASSERT_TRUE(d.has_value());
   expect_near(d->wi, mirror(kWo, nc), 1e-5f, "mirror direction");
   EXPECT_NEAR(d->reflectance, coat_fresnel(dot(kWo, nc)), 1e-5f);
@@ -342,13 +340,7 @@ TEST(ClearcoatFrameSampling, directions_follow_pdf_and_mean_weight_is_the_integr
           expected[size_t(a * kPhi + b)] = mass * kSamples;
           covered += mass;
         }
-      Rgb integral(0.0f);
-      constexpr int kQ = 500;
-      for (int i = 0; i < kQ; ++i)
-        for (int j = 0; j < kQ; ++j) {
-          const float z = -1.0f + 2.0f * (i + 0.5f) / kQ, phi = (j + 0.5f) / kQ * 2 * kPi;
-          integral += bsdf.eval(wo, kFrame.to_world(spherical(z, phi))) * float(2.0 / kQ * 2 * kPi / kQ);
-        }
+      const Rgb integral = testing::eval_over_sphere(bsdf, kFrame, wo, 500);
       expected.back() = std::max(0.0, (1.0 - covered) * kSamples);
       const testing::Chi2 chi2 = testing::pooled_chi2(observed, expected);
       EXPECT_EQ(inconsistent, 0) << c.name;

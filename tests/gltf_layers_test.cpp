@@ -330,19 +330,13 @@ TEST(GltfLayerSampling, directions_follow_pdf_and_mean_weight_is_the_integral_of
       const auto& delta_sum = cells.delta_sum;
       // Expected counts, and the integral of eval over the sphere by the same quadrature.
       double covered = 0;
-      Rgb integral(0.0f);
       for (int a = 0; a < kTheta; ++a)
         for (int b = 0; b < kPhi; ++b) {
           const double mass = pdf_over_bin(bsdf, wo, a, b);
           expected[size_t(a * kPhi + b)] = mass * kSamples;
           covered += mass;
         }
-      constexpr int kQ = 600;
-      for (int i = 0; i < kQ; ++i)
-        for (int j = 0; j < kQ; ++j) {
-          const float z = -1.0f + 2.0f * (i + 0.5f) / kQ, phi = (j + 0.5f) / kQ * 2 * kPi;
-          integral += bsdf.eval(wo, kFrame.to_world(spherical(z, phi))) * float(2.0 / kQ * 2 * kPi / kQ);
-        }
+      const Rgb integral = testing::eval_over_sphere(bsdf, kFrame, wo, 600);
       expected.back() = std::max(0.0, (1.0 - covered) * kSamples);
       const testing::Chi2 chi2 = testing::pooled_chi2(observed, expected);
       EXPECT_EQ(inconsistent, 0) << c.name;
